@@ -1,0 +1,196 @@
+#include "ecs/h5.hpp"
+
+#include <numeric>
+
+namespace densus::h5 {
+namespace {
+
+hid_t check(hid_t id, const std::string& what) {
+  if (id < 0) throw Error("HDF5: " + what);
+  return id;
+}
+
+Handle make_dataset(hid_t loc, const std::string& name, hid_t type, const std::vector<hsize_t>& dims,
+                    const std::vector<hsize_t>& maxdims, const std::vector<hsize_t>& chunk) {
+  Handle space(check(H5Screate_simple(int(dims.size()), dims.data(), maxdims.empty() ? nullptr : maxdims.data()),
+                     "dataspace " + name),
+               H5Sclose);
+  Handle plist(check(H5Pcreate(H5P_DATASET_CREATE), "plist"), H5Pclose);
+  if (!chunk.empty()) H5Pset_chunk(plist.id(), int(chunk.size()), chunk.data());
+  return Handle(check(H5Dcreate2(loc, name.c_str(), type, space.id(), H5P_DEFAULT, plist.id(), H5P_DEFAULT),
+                      "create dataset " + name),
+                H5Dclose);
+}
+
+template <class T>
+std::vector<T> read_all(hid_t loc, const std::string& name, hid_t type, std::vector<hsize_t>* dims) {
+  Handle d(check(H5Dopen2(loc, name.c_str(), H5P_DEFAULT), "open dataset " + name), H5Dclose);
+  Handle space(H5Dget_space(d.id()), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space.id());
+  std::vector<hsize_t> ext(std::max(rank, 0));
+  H5Sget_simple_extent_dims(space.id(), ext.data(), nullptr);
+  const hsize_t count = std::accumulate(ext.begin(), ext.end(), hsize_t(1), std::multiplies<>());
+  std::vector<T> out(count);
+  if (count) check(H5Dread(d.id(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()), "read " + name);
+  if (dims) *dims = ext;
+  return out;
+}
+
+Handle open_attr_for_write(hid_t obj, const std::string& name, hid_t type, hid_t space) {
+  if (H5Aexists(obj, name.c_str()) > 0) H5Adelete(obj, name.c_str());
+  return Handle(check(H5Acreate2(obj, name.c_str(), type, space, H5P_DEFAULT, H5P_DEFAULT), "attribute " + name),
+                H5Aclose);
+}
+
+}  // namespace
+
+Handle create_file(const std::string& path) {
+  return Handle(check(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "cannot create " + path),
+                H5Fclose);
+}
+
+Handle open_file(const std::string& path) {
+  return Handle(check(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "cannot open " + path), H5Fclose);
+}
+
+void flush(hid_t file) { H5Fflush(file, H5F_SCOPE_GLOBAL); }
+
+bool exists(hid_t loc, const std::string& path) {
+  std::size_t at = 0;
+  while (true) {
+    at = path.find('/', at + 1);
+    const std::string part = path.substr(0, at);
+    if (!part.empty() && part != "/" && H5Lexists(loc, part.c_str(), H5P_DEFAULT) <= 0) return false;
+    if (at == std::string::npos) return true;
+  }
+}
+
+Handle group(hid_t loc, const std::string& path) {
+  if (exists(loc, path)) return Handle(check(H5Gopen2(loc, path.c_str(), H5P_DEFAULT), "open group " + path), H5Gclose);
+  Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
+  H5Pset_create_intermediate_group(lcpl.id(), 1);
+  return Handle(check(H5Gcreate2(loc, path.c_str(), lcpl.id(), H5P_DEFAULT, H5P_DEFAULT), "create group " + path),
+                H5Gclose);
+}
+
+void remove(hid_t loc, const std::string& path) {
+  if (exists(loc, path)) H5Ldelete(loc, path.c_str(), H5P_DEFAULT);
+}
+
+void attr(hid_t obj, const std::string& name, const std::string& value) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.id(), std::max<std::size_t>(value.size(), 1));
+  H5Tset_strpad(type.id(), H5T_STR_NULLPAD);
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle a = open_attr_for_write(obj, name, type.id(), space.id());
+  std::string buf = value.empty() ? std::string(1, '\0') : value;
+  check(H5Awrite(a.id(), type.id(), buf.data()), "write attribute " + name);
+}
+
+void attr(hid_t obj, const std::string& name, const std::vector<std::string>& values) {
+  std::size_t width = 1;
+  for (const auto& v : values) width = std::max(width, v.size());
+  std::string buf(width * values.size(), '\0');
+  for (std::size_t k = 0; k < values.size(); ++k) buf.replace(k * width, values[k].size(), values[k]);
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.id(), width);
+  H5Tset_strpad(type.id(), H5T_STR_NULLPAD);
+  const hsize_t n = values.size();
+  Handle space(H5Screate_simple(1, &n, nullptr), H5Sclose);
+  Handle a = open_attr_for_write(obj, name, type.id(), space.id());
+  check(H5Awrite(a.id(), type.id(), buf.data()), "write attribute " + name);
+}
+
+void attr(hid_t obj, const std::string& name, double value) {
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle a = open_attr_for_write(obj, name, H5T_NATIVE_DOUBLE, space.id());
+  check(H5Awrite(a.id(), H5T_NATIVE_DOUBLE, &value), "write attribute " + name);
+}
+
+void attr(hid_t obj, const std::string& name, int64_t value) {
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  Handle a = open_attr_for_write(obj, name, H5T_NATIVE_INT64, space.id());
+  check(H5Awrite(a.id(), H5T_NATIVE_INT64, &value), "write attribute " + name);
+}
+
+std::string attr_string(hid_t obj, const std::string& name) {
+  Handle a(check(H5Aopen(obj, name.c_str(), H5P_DEFAULT), "no attribute " + name), H5Aclose);
+  Handle type(H5Aget_type(a.id()), H5Tclose);
+  if (H5Tis_variable_str(type.id()) > 0) {
+    char* s = nullptr;
+    Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+    H5Tset_size(mem.id(), H5T_VARIABLE);
+    check(H5Aread(a.id(), mem.id(), &s), "read attribute " + name);
+    std::string out = s ? s : "";
+    H5free_memory(s);
+    return out;
+  }
+  const std::size_t size = H5Tget_size(type.id());
+  std::string buf(size, '\0');
+  check(H5Aread(a.id(), type.id(), buf.data()), "read attribute " + name);
+  return buf.substr(0, buf.find('\0'));
+}
+
+double attr_double(hid_t obj, const std::string& name) {
+  Handle a(check(H5Aopen(obj, name.c_str(), H5P_DEFAULT), "no attribute " + name), H5Aclose);
+  double v = 0;
+  check(H5Aread(a.id(), H5T_NATIVE_DOUBLE, &v), "read attribute " + name);
+  return v;
+}
+
+int64_t attr_int(hid_t obj, const std::string& name) {
+  Handle a(check(H5Aopen(obj, name.c_str(), H5P_DEFAULT), "no attribute " + name), H5Aclose);
+  int64_t v = 0;
+  check(H5Aread(a.id(), H5T_NATIVE_INT64, &v), "read attribute " + name);
+  return v;
+}
+
+void write(hid_t loc, const std::string& name, const std::vector<hsize_t>& dims, const double* data) {
+  Handle d = make_dataset(loc, name, H5T_NATIVE_DOUBLE, dims, {}, {});
+  check(H5Dwrite(d.id(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write " + name);
+}
+
+void write(hid_t loc, const std::string& name, const std::vector<hsize_t>& dims, const int64_t* data) {
+  Handle d = make_dataset(loc, name, H5T_NATIVE_INT64, dims, {}, {});
+  check(H5Dwrite(d.id(), H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "write " + name);
+}
+
+std::vector<double> read_double(hid_t loc, const std::string& name, std::vector<hsize_t>* dims) {
+  return read_all<double>(loc, name, H5T_NATIVE_DOUBLE, dims);
+}
+
+std::vector<int64_t> read_int(hid_t loc, const std::string& name, std::vector<hsize_t>* dims) {
+  return read_all<int64_t>(loc, name, H5T_NATIVE_INT64, dims);
+}
+
+Series::Series(hid_t parent, const std::string& name, std::vector<hsize_t> frame_dims, bool integer)
+    : dims_(std::move(frame_dims)), integer_(integer) {
+  group_ = group(parent, name);
+  const hsize_t zero = 0, unlimited = H5S_UNLIMITED, chunk1 = 256;
+  step_ = make_dataset(group_.id(), "step", H5T_NATIVE_INT64, {zero}, {unlimited}, {chunk1});
+  time_ = make_dataset(group_.id(), "time", H5T_NATIVE_DOUBLE, {zero}, {unlimited}, {chunk1});
+  std::vector<hsize_t> d{0}, m{H5S_UNLIMITED}, c{1};
+  hsize_t frame = 1;
+  for (hsize_t x : dims_) { d.push_back(x); m.push_back(x); c.push_back(std::max<hsize_t>(x, 1)); frame *= x; }
+  if (dims_.empty()) c[0] = 256;  // scalar observables: many frames per chunk
+  else if (frame < 4096) c[0] = std::max<hsize_t>(1, 4096 / frame);
+  value_ = make_dataset(group_.id(), "value", integer_ ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE, d, m, c);
+}
+
+void Series::append(int64_t step, double time, const void* frame) {
+  auto extend_write = [&](const Handle& d, hid_t type, const std::vector<hsize_t>& fdims, const void* data) {
+    std::vector<hsize_t> ext{n_ + 1}, start{n_}, count{1};
+    for (hsize_t x : fdims) { ext.push_back(x); start.push_back(0); count.push_back(x); }
+    check(H5Dset_extent(d.id(), ext.data()), "extend");
+    Handle fs(H5Dget_space(d.id()), H5Sclose);
+    H5Sselect_hyperslab(fs.id(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
+    Handle ms(H5Screate_simple(int(count.size()), count.data(), nullptr), H5Sclose);
+    check(H5Dwrite(d.id(), type, ms.id(), fs.id(), H5P_DEFAULT, data), "append");
+  };
+  extend_write(step_, H5T_NATIVE_INT64, {}, &step);
+  extend_write(time_, H5T_NATIVE_DOUBLE, {}, &time);
+  extend_write(value_, integer_ ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE, dims_, frame);
+  ++n_;
+}
+
+}  // namespace densus::h5

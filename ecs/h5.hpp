@@ -1,0 +1,76 @@
+// A thin RAII wrapper over the HDF5 C API: just what run.h5 needs.
+#pragma once
+#include <hdf5.h>
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace densus::h5 {
+
+struct Error : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+class Handle {
+ public:
+  Handle() = default;
+  Handle(hid_t id, herr_t (*close)(hid_t)) : id_(id), close_(close) {}
+  Handle(Handle&& o) noexcept : id_(o.id_), close_(o.close_) { o.id_ = -1; }
+  Handle& operator=(Handle&& o) noexcept {
+    if (this != &o) { reset(); id_ = o.id_; close_ = o.close_; o.id_ = -1; }
+    return *this;
+  }
+  ~Handle() { reset(); }
+  hid_t id() const { return id_; }
+  explicit operator bool() const { return id_ >= 0; }
+  void reset() {
+    if (id_ >= 0 && close_) close_(id_);
+    id_ = -1;
+  }
+
+ private:
+  hid_t id_ = -1;
+  herr_t (*close_)(hid_t) = nullptr;
+};
+
+Handle create_file(const std::string& path);
+Handle open_file(const std::string& path);  // read-only
+void flush(hid_t file);
+
+bool exists(hid_t loc, const std::string& path);
+Handle group(hid_t loc, const std::string& path);  // opens or creates, with parents
+void remove(hid_t loc, const std::string& path);
+
+void attr(hid_t obj, const std::string& name, const std::string& value);
+void attr(hid_t obj, const std::string& name, double value);
+void attr(hid_t obj, const std::string& name, int64_t value);
+void attr(hid_t obj, const std::string& name, const std::vector<std::string>& values);
+std::string attr_string(hid_t obj, const std::string& name);
+double attr_double(hid_t obj, const std::string& name);
+int64_t attr_int(hid_t obj, const std::string& name);
+
+// Whole fixed-size datasets (dims: leading extent first).
+void write(hid_t loc, const std::string& name, const std::vector<hsize_t>& dims, const double* data);
+void write(hid_t loc, const std::string& name, const std::vector<hsize_t>& dims, const int64_t* data);
+std::vector<double> read_double(hid_t loc, const std::string& name, std::vector<hsize_t>* dims = nullptr);
+std::vector<int64_t> read_int(hid_t loc, const std::string& name, std::vector<hsize_t>* dims = nullptr);
+
+// An H5MD time-dependent element: group with step[n], time[n] and value[n, dims...], extendible
+// along the first axis; append() writes one more frame.
+class Series {
+ public:
+  Series() = default;
+  Series(hid_t parent, const std::string& name, std::vector<hsize_t> frame_dims, bool integer = false);
+  void append(int64_t step, double time, const void* frame);
+  hsize_t frames() const { return n_; }
+
+ private:
+  Handle group_, step_, time_, value_;
+  std::vector<hsize_t> dims_;
+  bool integer_ = false;
+  hsize_t n_ = 0;
+};
+
+}  // namespace densus::h5

@@ -1,0 +1,94 @@
+// The one list of scene keys: type, default, range, unit and meaning. The loader, `--set`,
+// `densus check` and scenes/README.md all come from this table.
+#include <limits>
+
+#include "ecs/scene.hpp"
+
+namespace densus {
+namespace {
+constexpr double inf = std::numeric_limits<double>::infinity();
+constexpr double big = 9.0e18;
+using K = KeyType;
+}  // namespace
+
+const std::vector<KeySpec>& scene_schema() {
+  static const std::vector<KeySpec> schema = {
+      {"scene.name", K::string, "", 0, 0, "", "name used in summary.json (default: the file name)"},
+      {"particles.count", K::integer, "1000", 1, 1e8, "", "number of generated spheres"},
+      {"particles.seed", K::integer, "1", 0, big, "", "seed of the packing generator (reproducible)"},
+      {"particles.radius_min", K::real, "0.015", 1e-9, inf, "m", "smallest radius (uniform distribution)"},
+      {"particles.radius_max", K::real, "0.035", 1e-9, inf, "m", "largest radius"},
+      {"particles.density", K::real, "2500", 1e-9, inf, "kg/m^3", "solid density"},
+      {"particles.initial_solid_fraction", K::real, "0.3", 0.01, 0.45, "",
+       "solid fraction of the random loose packing before confinement"},
+      {"particles.file", K::string, "", 0, 0, "",
+       "CSV of explicit particles, rows x,y,z,r[,vx,vy,vz[,wx,wy,wz]] (SI); needs box.length_x/z, box.height"},
+      {"particles.inline", K::rows, "", 0, 0, "",
+       "explicit particles as an array of rows [x,y,z,r(,vx,vy,vz(,wx,wy,wz))]; needs box sizes"},
+      {"box.length_x", K::real, "0", 0, inf, "m", "periodic length in x (0: derived from N and box.solid_fraction)"},
+      {"box.length_z", K::real, "0", 0, inf, "m", "periodic length in z (0: equal to length_x)"},
+      {"box.height", K::real, "0", 0, inf, "m",
+       "initial distance between the plates (0: derived from particles.initial_solid_fraction)"},
+      {"box.solid_fraction", K::real, "0.58", 0.05, 0.74, "", "solid fraction used to derive the box size from N"},
+      {"box.aspect", K::real, "1.5", 0.1, 100, "", "H/L of the derived box (paper: 18a/12a)"},
+      {"contact.stiffness_over_radius", K::real, "5e5", 1e-9, inf, "Pa",
+       "k_n/a; per pair k_n = value * 2 a_k a_k'/(a_k + a_k'); sphere-plate k_n = value * 2 a_k"},
+      {"contact.stiffness_ratio", K::real, "0.5", 0, 10, "", "k_s/k_n"},
+      {"contact.friction_deg", K::real, "30", 0, 89.9, "deg", "contact friction angle phi (Coulomb tan phi)"},
+      {"contact.roughness", K::real, "0.035", 0, 0.5, "",
+       "eps/a: asperity height over mean pair radius; a contact exists while h < eps"},
+      {"contact.damping", K::real, "0", 0, 0.99, "",
+       "Cundall local numerical damping in the shear phase (0 = off, the reference model)"},
+      {"time.step_factor", K::real, "0.2", 1e-6, 1, "", "dt = factor * min_k sqrt(m_k / k_n,k)"},
+      {"time.dt", K::real, "", 1e-15, inf, "s", "explicit time step (must not exceed the stable limit)"},
+      {"neighbours.skin", K::real, "0.3", 1e-3, 5, "", "Verlet skin in units of the mean radius"},
+      {"prepare.enabled", K::boolean, "true", 0, 0, "", "confine the packing under shear.normal_stress before shearing"},
+      {"prepare.damping", K::real, "0.4", 0, 0.99, "", "local damping during confinement only"},
+      {"prepare.friction_deg", K::real, "", 0, 89.9, "deg", "friction angle during confinement (default: contact.friction_deg)"},
+      {"prepare.plate_speed", K::real, "0.1", 1e-9, inf, "m/s", "top plate speed cap while confining"},
+      {"prepare.stress_tolerance", K::real, "0.01", 1e-6, 1, "", "|T_y - target|/target to call it at rest"},
+      {"prepare.unbalanced", K::real, "0.01", 1e-9, 10, "",
+       "mean net force over mean contact force to call it at rest"},
+      {"prepare.max_steps", K::integer, "400000", 1, big, "", "give up confining after this many steps (error)"},
+      {"shear.normal_stress", K::real, "750", 0, inf, "Pa", "T_y held by the top plate servo"},
+      {"shear.shear_rate", K::real, "", 0, inf, "1/s", "gammadot = V/H at the start of shear",
+       "shear.inertial_number"},
+      {"shear.inertial_number", K::real, "0.005", 0, inf, "",
+       "I = gammadot d sqrt(rho/T_y), d = 2 mean radius; sets the shear rate", "shear.shear_rate"},
+      {"shear.servo", K::boolean, "true", 0, 0, "", "top plate moves in y to hold T_y (false: fixed plates)"},
+      {"shear.plate_mass", K::real, "0", 0, inf, "kg", "plate mass added to its glued layer's mass (servo inertia)"},
+      {"shear.glue_gap", K::real, "0.05", -1, 10, "",
+       "a sphere with gap to a plate below glue_gap * radius at shear start is glued to it (<0: none)"},
+      {"shear.initial_profile", K::boolean, "true", 0, 0, "", "start the shear from the affine velocity profile"},
+      {"run.strain", K::real, "5", 0, inf, "", "strain to shear after preparation", "run.steps"},
+      {"run.steps", K::integer, "", 0, big, "", "a fixed number of shear steps instead of a strain", "run.strain"},
+      {"run.average_from_strain", K::real, "2", 0, inf, "", "start of the steady-state averaging window"},
+      {"run.blocks", K::integer, "10", 2, 10000, "", "blocks for block-averaged error bars"},
+      {"run.observe_interval", K::integer, "200", 1, big, "steps", "observables sampling interval"},
+      {"run.snapshot_interval", K::integer, "20000", 1, big, "steps", "particle snapshots and restart state"},
+      {"run.threads", K::integer, "0", 0, 4096, "", "worker threads (0: all cores); --threads overrides"},
+      {"fluid.viscosity", K::real, "0", 0, inf, "Pa s", "eta; 0 is dry (no lubrication kernel runs)"},
+      {"fluid.coupling", K::boolean, "false", 0, 0, "", "DEM-PFV pore pressure coupling"},
+      {"fluid.alpha", K::real, "100", 1e-9, inf, "", "conductance calibration factor (eq. 3)"},
+      {"lubrication.normal", K::boolean, "true", 0, 0, "", "normal lubrication (Frankel & Acrivos, Maxwell visco-elastic)"},
+      {"lubrication.shear", K::boolean, "true", 0, 0, "", "shear lubrication (Frankel & Acrivos)"},
+      {"lubrication.rolling", K::boolean, "true", 0, 0, "", "rolling torque (Jeffrey & Onishi)"},
+      {"lubrication.twisting", K::boolean, "true", 0, 0, "", "twisting torque (Jeffrey & Onishi)"},
+      {"lubrication.pairs", K::string, "\"cutoff\"", 0, 0, "", "\"triangulation\" (regular triangulation edges) or \"cutoff\""},
+      {"lubrication.cutoff", K::real, "0.5", 0, 10, "", "with pairs = \"cutoff\": pairs with h < cutoff * a"},
+      {"lubrication.rolling_prefactor", K::real, "0.15", 0, 10, "",
+       "c_r of nu_r: 3/20 (Jeffrey & Onishi, default) or the paper's printed 3/2"},
+      {"lubrication.viscoelastic", K::boolean, "true", 0, 0, "", "Maxwell element in series with the normal film"},
+      {"output.pairs_interval", K::integer, "0", 0, big, "steps", "per-pair microstructure export (0: off)"},
+      {"output.progress", K::boolean, "true", 0, 0, "", "progress lines (strain, steps/s, ETA) on stderr"},
+  };
+  return schema;
+}
+
+const KeySpec* find_key(const std::string& key) {
+  for (const auto& k : scene_schema())
+    if (key == k.key) return &k;
+  return nullptr;
+}
+
+}  // namespace densus

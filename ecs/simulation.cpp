@@ -1,0 +1,502 @@
+#include "ecs/simulation.hpp"
+
+#include <tbb/global_control.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "ecs/snapshot.hpp"
+#include "ecs/summary.hpp"
+#include "kernels/cell_list.hpp"
+#include "kernels/integrate.hpp"
+#include "kernels/packing.hpp"
+#include "kernels/plates.hpp"
+#include "kernels/stress.hpp"
+#include "kernels/walls.hpp"
+
+namespace densus {
+namespace {
+
+constexpr double deg = M_PI / 180.0;
+
+// Explicit particle rows: x, y, z, r [, vx, vy, vz [, wx, wy, wz]].
+struct Row {
+  std::vector<double> v;
+  std::string where;
+};
+
+std::vector<Row> explicit_rows(const Scene& s) {
+  std::vector<Row> rows;
+  if (s.has("particles.inline")) {
+    const Rows& r = s.rows("particles.inline");
+    for (std::size_t k = 0; k < r.size(); ++k)
+      rows.push_back({r[k], s.at("particles.inline") + "row " + std::to_string(k)});
+  } else if (s.has("particles.file") && !s.text("particles.file").empty()) {
+    std::filesystem::path file = s.text("particles.file");
+    if (file.is_relative()) file = std::filesystem::path(s.file).parent_path() / file;
+    std::ifstream in(file);
+    if (!in) throw SceneError(s.at("particles.file") + "cannot read " + file.string());
+    std::string line;
+    for (int ln = 1; std::getline(in, line); ++ln) {
+      if (line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r") == std::string::npos) continue;
+      if (std::isalpha(static_cast<unsigned char>(line[line.find_first_not_of(" \t")]))) continue;  // header
+      std::replace(line.begin(), line.end(), ',', ' ');
+      std::istringstream ss(line);
+      Row row{{}, file.string() + ":" + std::to_string(ln)};
+      double x;
+      while (ss >> x) row.v.push_back(x);
+      if (!ss.eof()) throw SceneError(row.where + ": not a number");
+      rows.push_back(std::move(row));
+    }
+  }
+  for (const auto& r : rows) {
+    if (r.v.size() != 4 && r.v.size() != 7 && r.v.size() != 10)
+      throw SceneError(r.where + ": expected 4, 7 or 10 numbers (x,y,z,r[,vx,vy,vz[,wx,wy,wz]]), got " +
+                       std::to_string(r.v.size()));
+    for (double x : r.v)
+      if (!std::isfinite(x)) throw SceneError(r.where + ": non-finite value");
+    if (!(r.v[3] > 0)) throw SceneError(r.where + ": radius must be > 0, got " + std::to_string(r.v[3]));
+  }
+  return rows;
+}
+
+double kinetic_energy(const Particles& p) {
+  double e = 0;
+  for (std::size_t k = 0; k < p.size(); ++k)
+    if (p.body[k] == uint8_t(Body::free))
+      e += 0.5 * p.mass[k] * norm2(p.vel[k]) + 0.5 * p.inertia[k] * norm2(p.omega[k]);
+  return e;
+}
+
+}  // namespace
+
+Settings derive_settings(const Scene& s) {
+  Settings t;
+  t.scene_name = s.name;
+  t.density = s.real("particles.density");
+  const double rmin = s.real("particles.radius_min"), rmax = s.real("particles.radius_max");
+  const bool explicit_particles = s.has("particles.inline") || (s.has("particles.file") && !s.text("particles.file").empty());
+  t.generated = !explicit_particles;
+  if (t.generated && rmin > rmax)
+    throw SceneError(s.at("particles.radius_min") + "radius_min " + std::to_string(rmin) + " exceeds radius_max " +
+                     std::to_string(rmax));
+  t.particles = t.generated ? std::size_t(s.integer("particles.count")) : 0;
+  t.radius_mean = 0.5 * (rmin + rmax);
+  t.contact.kn_over_r = s.real("contact.stiffness_over_radius");
+  t.contact.ks_ratio = s.real("contact.stiffness_ratio");
+  t.contact.tan_phi = std::tan(s.real("contact.friction_deg") * deg);
+  t.contact.roughness = s.real("contact.roughness");
+  t.damping = s.real("contact.damping");
+  t.prepare = s.flag("prepare.enabled");
+  t.prepare_damping = s.real("prepare.damping");
+  t.prepare_tan_phi = std::tan((s.has("prepare.friction_deg") ? s.real("prepare.friction_deg")
+                                                               : s.real("contact.friction_deg")) * deg);
+  t.prepare_plate_speed = s.real("prepare.plate_speed");
+  t.prepare_tol = s.real("prepare.stress_tolerance");
+  t.prepare_unbalanced = s.real("prepare.unbalanced");
+  t.prepare_max_steps = s.integer("prepare.max_steps");
+  t.skin = s.real("neighbours.skin");
+  t.normal_stress = s.real("shear.normal_stress");
+  t.servo = s.flag("shear.servo");
+  t.initial_profile = s.flag("shear.initial_profile");
+  t.plate_mass = s.real("shear.plate_mass");
+  t.glue_gap = s.real("shear.glue_gap");
+  t.viscosity = s.real("fluid.viscosity");
+  if (s.has("run.steps")) t.steps = s.integer("run.steps");
+  else t.strain = s.real("run.strain");
+  t.average_from = s.real("run.average_from_strain");
+  t.blocks = s.integer("run.blocks");
+  t.observe_interval = s.integer("run.observe_interval");
+  t.snapshot_interval = s.integer("run.snapshot_interval");
+  t.threads = s.integer("run.threads");
+  t.progress = s.flag("output.progress");
+  if ((t.servo || t.prepare) && !(t.normal_stress > 0))
+    throw SceneError(s.at("shear.normal_stress") + "must be > 0 with the servo or the confinement on");
+  if (t.viscosity > 0)
+    throw SceneError(s.at("fluid.viscosity") + "lubrication is not available in this build yet (use 0: dry)");
+  if (s.flag("fluid.coupling"))
+    throw SceneError(s.at("fluid.coupling") + "DEM-PFV coupling is not available in this build yet");
+  return t;
+}
+
+Simulation::Simulation(Scene scene, RunOptions opt) : scene_(std::move(scene)), opt_(std::move(opt)) {
+  set_ = derive_settings(scene_);
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::setup_particles() {
+  const Scene& s = scene_;
+  Particles& p = w_.p;
+  p = Particles{};
+  const double rho = set_.density;
+  double Lx = s.real("box.length_x"), Lz = s.real("box.length_z"), H = s.real("box.height");
+  if (set_.generated) {
+    const std::size_t n = set_.particles;
+    const auto radii = random_radii(uint64_t(s.integer("particles.seed")), n, s.real("particles.radius_min"),
+                                    s.real("particles.radius_max"));
+    const double vs = solid_volume(radii);
+    if (Lx == 0) Lx = std::cbrt(vs / (s.real("box.solid_fraction") * s.real("box.aspect")));
+    if (Lz == 0) Lz = Lx;
+    if (H == 0) H = vs / (s.real("particles.initial_solid_fraction") * Lx * Lz);
+    w_.box = {Lx, Lz};
+    const auto pos = random_loose_packing(uint64_t(s.integer("particles.seed")), radii, w_.box, 0, H);
+    for (std::size_t k = 0; k < n; ++k) p.add(pos[k], radii[k], rho, int64_t(k));
+  } else {
+    if (!(Lx > 0) || !(H > 0))
+      throw SceneError(s.at("box.length_x") + "explicit particles need box.length_x and box.height > 0");
+    if (Lz == 0) Lz = Lx;
+    w_.box = {Lx, Lz};
+    const auto rows = explicit_rows(s);
+    if (rows.empty()) throw SceneError(s.file + ": no particles given");
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const auto& v = rows[k].v;
+      if (v[1] - v[3] < 0 || v[1] + v[3] > H)
+        throw SceneError(rows[k].where + ": sphere crosses a plate (plates at y = 0 and y = box.height = " +
+                         std::to_string(H) + ")");
+      p.add(w_.box.wrap({v[0], v[1], v[2]}), v[3], rho, int64_t(k));
+      if (v.size() >= 7) p.vel.back() = {v[4], v[5], v[6]};
+      if (v.size() >= 10) p.omega.back() = {v[7], v[8], v[9]};
+    }
+    set_.particles = p.size();
+    double rs = 0;
+    for (double r : p.radius) rs += r;
+    set_.radius_mean = rs / double(p.size());
+  }
+  if (set_.generated) {
+    double rs = 0;
+    for (double r : p.radius) rs += r;
+    set_.radius_mean = rs / double(p.size());
+  }
+  w_.plates[0] = Plate{0, {}, 0, {}};
+  w_.plates[1] = Plate{H, {}, 0, {}};
+  w_.walls.resize(p.size());
+
+  // Time step: the stiffest element is a sphere on a plate, k = kn_over_r * 2 a_k (model.md 4).
+  double dt_crit = 1e300;
+  long stiff = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const double d = std::sqrt(p.mass[k] / (set_.contact.kn_over_r * 2 * p.radius[k]));
+    if (d < dt_crit) { dt_crit = d; stiff = long(k); }
+  }
+  set_.dt_crit = dt_crit;
+  std::ostringstream lim;
+  lim << "contact stiffness of particle " << p.id[stiff] << " on a plate (sqrt(m/k_n) = " << dt_crit << " s)";
+  set_.dt_limit = lim.str();
+  if (s.has("time.dt")) {
+    set_.dt = s.real("time.dt");
+    if (set_.dt > dt_crit) {
+      std::ostringstream e;
+      e << s.at("time.dt") << "dt = " << set_.dt << " s exceeds the stable limit " << dt_crit << " s set by the "
+        << set_.dt_limit;
+      throw SceneError(e.str());
+    }
+    if (set_.dt > 0.3 * dt_crit)
+      set_.warnings.push_back("time.dt is above 0.3 of the stable limit: expect poor energy conservation");
+  } else {
+    set_.dt = s.real("time.step_factor") * dt_crit;
+  }
+  w_.dt = set_.dt;
+  set_.contact.dt = set_.dt;
+
+  // Shear rate from the scene (alternatives), with d = 2 * mean radius.
+  if (s.has("shear.shear_rate")) {
+    set_.shear_rate = s.real("shear.shear_rate");
+    set_.inertial_number = set_.normal_stress > 0
+                               ? set_.shear_rate * 2 * set_.radius_mean * std::sqrt(rho / set_.normal_stress)
+                               : 0;
+  } else {
+    set_.inertial_number = s.real("shear.inertial_number");
+    if (set_.inertial_number > 0 && !(set_.normal_stress > 0))
+      throw SceneError(s.at("shear.inertial_number") + "needs shear.normal_stress > 0");
+    set_.shear_rate =
+        set_.inertial_number > 0 ? set_.inertial_number / (2 * set_.radius_mean * std::sqrt(rho / set_.normal_stress)) : 0;
+  }
+  set_.Iv = set_.normal_stress > 0 ? set_.viscosity * set_.shear_rate / set_.normal_stress : 0;
+  w_.ref_pos.clear();
+  build_schedule();
+}
+
+void Simulation::rebuild_neighbours() {
+  const double range = 1 + 0.5 * set_.contact.roughness;
+  auto cand = find_pairs(w_.box, w_.p.pos, w_.p.radius, range, set_.skin * set_.radius_mean);
+  rebuild_pairs(w_.pairs, std::move(cand.i), std::move(cand.j));
+  w_.index.build(w_.pairs.i, w_.pairs.j, w_.p.size());
+  w_.ref_pos = w_.p.pos;
+  ++w_.neighbour_builds;
+}
+
+void Simulation::build_schedule() {
+  sched_.clear();
+  sched_.add("neighbours", [this] {
+    if (w_.ref_pos.size() != w_.p.size() ||
+        max_displacement(w_.box, w_.p.pos, w_.ref_pos) > 0.5 * set_.skin * set_.radius_mean)
+      rebuild_neighbours();
+  });
+  sched_.add("contact", [this] {
+    ContactParams c = set_.contact;
+    if (w_.phase == Phase::prepare) c.tan_phi = set_.prepare_tan_phi;
+    contact_forces(w_.box, c, w_.p.pos, w_.p.vel, w_.p.omega, w_.p.radius, w_.p.body, contact_spans(w_.pairs));
+    ContactParams cw = c;
+    wall_forces(cw, w_.plates, w_.p.pos, w_.p.vel, w_.p.omega, w_.p.radius, w_.p.body, w_.walls);
+  });
+  sched_.add("gather", [this] {
+    const PairForceTerm terms[] = {{w_.pairs.f_contact, w_.pairs.t_contact_i, w_.pairs.t_contact_j}};
+    gather_forces(w_.pairs.i, w_.index, terms, w_.walls, w_.p.force, w_.p.torque);
+  });
+  sched_.add("plates", [this] {
+    plate_forces(w_.p.force, w_.p.body, w_.walls, w_.plates);
+    const double S = w_.box.Lx * w_.box.Lz;
+    if (w_.phase == Phase::prepare) {
+      servo_velocity_controlled(w_.plates[1], set_.normal_stress * S, set_.prepare_plate_speed);
+    } else if (set_.servo) {
+      servo_force_controlled(w_.plates[1], set_.normal_stress * S, w_.dt);
+    }
+  });
+  sched_.add("integrate", [this] {
+    IntegrateParams ip;
+    ip.dt = w_.dt;
+    ip.damping = w_.phase == Phase::prepare ? set_.prepare_damping : set_.damping;
+    ip.plate_vel[0] = w_.plates[0].vel;
+    ip.plate_vel[1] = w_.plates[1].vel;
+    const long bad = integrate(w_.box, ip, w_.p.pos, w_.p.vel, w_.p.omega, w_.p.force, w_.p.torque, w_.p.mass,
+                               w_.p.inertia, w_.p.body);
+    if (bad >= 0) {
+      std::ostringstream e;
+      const Vec3 f = w_.p.force[bad];
+      e << (w_.phase == Phase::prepare ? "preparation" : "shear") << " step " << w_.step << " (t = " << w_.time
+        << " s): particle " << w_.p.id[bad] << " has a non-finite state (force " << f.x << ", " << f.y << ", "
+        << f.z << " N); the time step " << w_.dt << " s may be too large for the enabled physics";
+      throw RunError(e.str());
+    }
+    for (auto& pl : w_.plates) pl.y += pl.vel.y * w_.dt;
+    w_.time += w_.dt;
+    if (w_.phase == Phase::shear) w_.strain += w_.plate_speed / (w_.plates[1].y - w_.plates[0].y) * w_.dt;
+    ++w_.step;
+  });
+}
+
+void Simulation::step() { sched_.run_once(); }
+
+bool Simulation::prepared() {
+  const double S = w_.box.Lx * w_.box.Lz;
+  const double Ty = w_.plates[1].force.y / S;
+  if (std::abs(Ty - set_.normal_stress) > set_.prepare_tol * set_.normal_stress) return false;
+  double fsum = 0, csum = 0;
+  long nc = 0, nf = 0;
+  for (std::size_t k = 0; k < w_.p.size(); ++k) { fsum += norm(w_.p.force[k]); ++nf; }
+  for (std::size_t q = 0; q < w_.pairs.size(); ++q)
+    if (w_.pairs.contact[q]) { csum += norm(w_.pairs.f_contact[q]); ++nc; }
+  if (nc == 0) return false;
+  return (fsum / nf) / (csum / nc) < set_.prepare_unbalanced;
+}
+
+void Simulation::begin_shear() {
+  double glued[2];
+  glue_layers(w_.p.pos, w_.p.radius, w_.p.mass, w_.plates, set_.glue_gap, w_.p.body, glued);
+  const double H = w_.plates[1].y - w_.plates[0].y;
+  w_.plate_speed = set_.shear_rate * H;
+  for (int k = 0; k < 2; ++k) {
+    w_.plates[k].mass = glued[k] + set_.plate_mass;
+    w_.plates[k].vel = {(k == 0 ? -0.5 : 0.5) * w_.plate_speed, 0, 0};
+  }
+  if (set_.servo && !(w_.plates[1].mass > 0))
+    throw RunError("the top plate has no mass (no glued sphere and shear.plate_mass = 0): the servo cannot work");
+  for (std::size_t k = 0; k < w_.p.size(); ++k) {
+    if (w_.p.body[k] != uint8_t(Body::free)) {
+      w_.p.vel[k] = w_.plates[w_.p.body[k] - 1].vel;
+      w_.p.omega[k] = {};
+    } else if (set_.initial_profile && w_.plate_speed != 0) {
+      w_.p.vel[k] = {w_.plate_speed * ((w_.p.pos[k].y - w_.plates[0].y) / H - 0.5), 0, 0};
+      w_.p.omega[k] = {0, 0, -0.5 * set_.shear_rate};
+    }
+  }
+  w_.phase = Phase::shear;
+  w_.prepare_steps = w_.step;
+  w_.step = 0;
+  w_.strain = 0;
+  for (auto& s : w_.walls.spring) std::fill(s.begin(), s.end(), Vec3{});
+}
+
+void Simulation::observe() {
+  const double S = w_.box.Lx * w_.box.Lz;
+  const double H = w_.plates[1].y - w_.plates[0].y;
+  const double V = S * H;
+  const Mat3 sc = (pair_virial(w_.pairs.f_contact, w_.pairs.branch) +=
+                   plate_virial(w_.p.pos, w_.p.force, w_.p.body, w_.walls, w_.p.radius, w_.plates)) *
+                  (1 / V);
+  const Mat3 si = inertial_virial(w_.p.pos, w_.p.vel, w_.p.mass, w_.p.body, w_.plates) * (1 / V);
+  long contacts = 0, nfree = 0;
+  for (uint8_t c : w_.pairs.contact) contacts += c;
+  for (uint8_t b : w_.p.body) nfree += b == uint8_t(Body::free);
+  const double Tx = -w_.plates[1].force.x / S, Ty = w_.plates[1].force.y / S;
+  const std::pair<const char*, double> row[] = {
+      {"strain", w_.strain},
+      {"H", H},
+      {"T_x", Tx},
+      {"T_y", Ty},
+      {"mu", Ty != 0 ? Tx / Ty : 0},
+      {"phi", solid_volume(w_.p.radius) / V},
+      {"sigma_xy", sc.m[0][1] + si.m[0][1]},
+      {"sigma_xy_contact", sc.m[0][1]},
+      {"sigma_yy_contact", sc.m[1][1]},
+      {"sigma_xx_contact", sc.m[0][0]},
+      {"sigma_zz_contact", sc.m[2][2]},
+      {"sigma_xy_inertial", si.m[0][1]},
+      {"kinetic_energy", kinetic_energy(w_.p)},
+      {"coordination", nfree ? 2.0 * double(contacts) / double(w_.p.size()) : 0},
+      {"contacts", double(contacts)},
+  };
+  if (obs_.names.empty())
+    for (const auto& [n, v] : row) obs_.names.push_back(n);
+  obs_.step.push_back(w_.step);
+  obs_.time.push_back(w_.time);
+  for (const auto& [n, v] : row) {
+    obs_.values[n].push_back(v);
+    if (out_) out_->observe(n, w_.step, w_.time, v);
+  }
+}
+
+bool Simulation::done() const {
+  if (set_.steps >= 0) return w_.step >= set_.steps;
+  return w_.strain >= set_.strain;
+}
+
+std::map<std::string, double> Simulation::timings() const {
+  std::map<std::string, double> t;
+  for (const auto& s : sched_.systems()) t[s.name] = s.seconds;
+  return t;
+}
+
+void Simulation::run() {
+  using clock = std::chrono::steady_clock;
+  std::optional<tbb::global_control> threads;
+  const int nthreads = opt_.threads > 0 ? opt_.threads : int(set_.threads);
+  if (nthreads > 0) threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(nthreads));
+
+  std::filesystem::create_directories(opt_.out_dir);
+  const bool tty = isatty(STDERR_FILENO) && !opt_.quiet;
+  auto say = [&](const std::string& m) { if (!opt_.quiet) std::fprintf(stderr, "%s\n", m.c_str()); };
+  double shear_wall = 0;
+  try {
+    RestartData restart;
+    if (!opt_.restart.empty()) {
+      setup_particles();  // sizes and settings; the state itself is replaced below
+      restart = load_restart(opt_.restart, w_);
+      w_.index.build(w_.pairs.i, w_.pairs.j, w_.p.size());
+      obs_.step = restart.observed_steps;
+      obs_.time = restart.observed_times;
+      obs_.values = restart.observables;
+      for (const auto& [n, v] : obs_.values) obs_.names.push_back(n);
+    } else {
+      setup_particles();
+    }
+    for (const auto& wmsg : set_.warnings) say("warning: " + wmsg);
+    out_ = std::make_unique<RunFile>(opt_.out_dir + "/run.h5", scene_.to_toml(), set_.scene_name);
+    for (std::size_t r = 0; r < obs_.step.size(); ++r)
+      for (const auto& [n, v] : obs_.values) out_->observe(n, obs_.step[r], obs_.time[r], v[r]);
+
+    auto last = clock::now();
+    if (w_.phase == Phase::prepare) {
+      if (set_.prepare) {
+        say("preparing: confining " + std::to_string(w_.p.size()) + " spheres under " +
+            std::to_string(set_.normal_stress) + " Pa");
+        while (true) {
+          step();
+          if (w_.step % 100 == 0 && prepared()) break;
+          if (w_.step >= set_.prepare_max_steps)
+            throw RunError("preparation did not come to rest within prepare.max_steps = " +
+                           std::to_string(set_.prepare_max_steps) + " steps (T_y = " +
+                           std::to_string(w_.plates[1].force.y / (w_.box.Lx * w_.box.Lz)) + " Pa)");
+          if (tty && std::chrono::duration<double>(clock::now() - last).count() > 1) {
+            last = clock::now();
+            std::fprintf(stderr, "\rprepare step %ld  T_y %.1f Pa  H %.4f m   ", long(w_.step),
+                         w_.plates[1].force.y / (w_.box.Lx * w_.box.Lz), w_.plates[1].y - w_.plates[0].y);
+          }
+        }
+        if (tty) std::fprintf(stderr, "\n");
+        say("prepared in " + std::to_string(w_.step) + " steps");
+      }
+      begin_shear();
+      sched_.reset_timers();
+      observe();
+      out_->snapshot(w_);
+      out_->flush();
+    }
+
+    const auto t0 = clock::now();
+    const int64_t step0 = w_.step;
+    const double frac0 = set_.steps >= 0 ? double(w_.step) / double(std::max<int64_t>(set_.steps, 1))
+                                         : w_.strain / std::max(set_.strain, 1e-300);
+    last = t0;
+    while (!done()) {
+      step();
+      if (w_.step % set_.observe_interval == 0) observe();
+      if (w_.step % set_.snapshot_interval == 0) {
+        out_->snapshot(w_);
+        out_->flush();
+      }
+      if (set_.progress && !opt_.quiet && std::chrono::duration<double>(clock::now() - last).count() > (tty ? 1 : 10)) {
+        last = clock::now();
+        const double el = std::chrono::duration<double>(last - t0).count();
+        const double rate = double(w_.step - step0) / el;
+        const double frac = set_.steps >= 0 ? double(w_.step) / double(std::max<int64_t>(set_.steps, 1))
+                                            : w_.strain / std::max(set_.strain, 1e-300);
+        const double eta = frac > frac0 ? el * (1 - frac) / (frac - frac0) : 0;
+        std::fprintf(stderr, "%sshear strain %.3f  step %ld  %.3g particle-steps/s  ETA %.0f s%s", tty ? "\r" : "",
+                     w_.strain, long(w_.step), rate * double(w_.p.size()), eta, tty ? "   " : "\n");
+      }
+    }
+    if (tty && set_.progress) std::fprintf(stderr, "\n");
+    shear_wall = std::chrono::duration<double>(clock::now() - t0).count();
+    if (w_.step % set_.observe_interval != 0) observe();
+    if (w_.step % set_.snapshot_interval != 0) out_->snapshot(w_);
+    out_->flush();
+    shear_steps_ = w_.step - step0;
+    write_summary("ok", "", shear_wall);
+    if (!opt_.quiet) std::fprintf(stderr, "%s", sched_.table(shear_wall).c_str());
+  } catch (const std::exception& e) {
+    if (out_) out_->flush();
+    try {
+      write_summary("failed", e.what(), shear_wall);
+    } catch (...) {
+    }
+    throw;
+  }
+}
+
+void Simulation::write_summary(const std::string& status, const std::string& error, double shear_wall) {
+  SummaryInput in{set_, obs_, timings(), shear_wall, shear_steps_, w_.step, w_.p.size(), status, error};
+  in.threads = int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+  write_summary_json(opt_.out_dir + "/summary.json", in);
+}
+
+}  // namespace densus
+
+namespace densus {
+
+std::string describe(const Settings& s) {
+  std::ostringstream o;
+  o.precision(6);
+  o << "scene: " << s.scene_name << "\n"
+    << "particles: " << s.particles << (s.generated ? " (generated)" : " (explicit)") << ", mean radius "
+    << s.radius_mean << " m, density " << s.density << " kg/m^3\n"
+    << "dt: " << s.dt << " s (stable limit " << s.dt_crit << " s, factor " << s.dt / s.dt_crit << "), limited by "
+    << s.dt_limit << "\n"
+    << "normal stress: " << s.normal_stress << " Pa, shear rate: " << s.shear_rate << " 1/s, I = " << s.inertial_number
+    << ", Iv = " << s.Iv << ", viscosity " << s.viscosity << " Pa s\n";
+  if (s.steps >= 0) o << "shear: " << s.steps << " steps\n";
+  else if (s.shear_rate > 0)
+    o << "shear: strain " << s.strain << ", about " << std::llround(s.strain / (s.shear_rate * s.dt))
+      << " steps after preparation\n";
+  for (const auto& w : s.warnings) o << "warning: " << w << "\n";
+  return o.str();
+}
+
+}  // namespace densus

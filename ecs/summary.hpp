@@ -1,0 +1,32 @@
+// summary.json: the flat contract of design.md, with block-averaged steady-state values.
+#pragma once
+#include <map>
+#include <string>
+
+#include "ecs/simulation.hpp"
+
+namespace densus {
+
+struct SummaryInput {
+  const Settings& settings;
+  const Observables& obs;
+  std::map<std::string, double> timings;
+  double shear_wall_seconds;
+  int64_t shear_steps_timed;
+  int64_t steps;
+  std::size_t particles;
+  std::string status, error;
+  int threads = 1;
+};
+
+struct BlockMean {
+  double mean = 0, err = 0;
+  long samples = 0;
+};
+// Mean of the samples whose strain >= from, with the standard error from `blocks` contiguous blocks
+// (Flyvbjerg & Petersen 1989): blocks long against the correlation strain give honest error bars.
+BlockMean block_average(const std::vector<double>& strain, const std::vector<double>& x, double from, long blocks);
+
+void write_summary_json(const std::string& path, const SummaryInput& in);
+
+}  // namespace densus

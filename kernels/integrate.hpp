@@ -1,0 +1,33 @@
+// Gather of pair forces per particle (fixed order, no atomics) and the leapfrog integrator.
+#pragma once
+#include <span>
+#include <vector>
+
+#include "ecs/world.hpp"
+
+namespace densus {
+
+// One enabled pair term: force on i, torques on i and j (per pair).
+struct PairForceTerm {
+  std::span<const Vec3> force, torque_i, torque_j;
+};
+
+// force_k = sum of the terms over k's pairs (in the CSR order) plus the plate contacts.
+void gather_forces(std::span<const uint32_t> pair_i, const PairIndex& index,
+                   std::span<const PairForceTerm> terms, const WallContacts& walls, std::span<Vec3> force,
+                   std::span<Vec3> torque);
+
+struct IntegrateParams {
+  double dt = 1e-4;
+  double damping = 0;  // Cundall local damping (YADE's NewtonIntegrator), 0 = off
+  Vec3 plate_vel[2];
+};
+
+// Leapfrog (second order): v(t+dt/2) = v(t-dt/2) + F(t)/m dt, x(t+dt) = x(t) + v(t+dt/2) dt, and the
+// same for the spin (spheres need no orientation). Glued spheres move with their plate.
+// Returns the index of the first particle whose state is no longer finite, or -1.
+long integrate(const Box& box, const IntegrateParams& par, std::span<Vec3> pos, std::span<Vec3> vel,
+               std::span<Vec3> omega, std::span<const Vec3> force, std::span<const Vec3> torque,
+               std::span<const double> mass, std::span<const double> inertia, std::span<const uint8_t> body);
+
+}  // namespace densus

@@ -1,0 +1,31 @@
+// The two plates and their glued first layers as rigid bodies, and the top-plate servo.
+#pragma once
+#include <span>
+
+#include "ecs/world.hpp"
+
+namespace densus {
+
+// Force on each plate body from the free spheres: the net force on its glued spheres plus the
+// reaction of the plane contacts. Summed serially in index order (deterministic).
+void plate_forces(std::span<const Vec3> force, std::span<const uint8_t> body, const WallContacts& walls,
+                  Plate plates[2]);
+
+// Constant normal stress with plate inertia: M dv_y/dt = F_y - T_y S (the plate body is pushed down
+// by the imposed stress and up by the spheres).
+inline void servo_force_controlled(Plate& top, double target_force, double dt) {
+  top.vel.y += (top.force.y - target_force) / top.mass * dt;
+}
+
+// Velocity servo used while confining: v_y proportional to the stress error, capped at vmax.
+inline void servo_velocity_controlled(Plate& top, double target_force, double vmax) {
+  double e = (target_force - top.force.y) / target_force;
+  e = e > 1 ? 1 : (e < -1 ? -1 : e);
+  top.vel.y = -vmax * e;
+}
+
+// Glue every free sphere whose gap to a plate is below glue_gap * radius; returns the glued masses.
+void glue_layers(std::span<const Vec3> pos, std::span<const double> radius, std::span<const double> mass,
+                 const Plate plates[2], double glue_gap, std::span<uint8_t> body, double glued_mass[2]);
+
+}  // namespace densus

@@ -1,0 +1,41 @@
+// Bulk stress (model.md section 7, paper eq. 17), tension-positive: sigma = (1/V) sum f_on_i (x) l
+// over pairs (l = x_j - x_i), so a confined sample has sigma_yy ~ -T_y and positive shear gives
+// sigma_xy ~ +T_x. Plates count as partners: the plane contacts of free spheres and the holding
+// force on glued spheres (the opposite of their net force), with the branch from the plate plane
+// to the sphere centre; with them the volume average matches the boundary traction exactly in
+// steady state.
+#pragma once
+#include <span>
+
+#include "ecs/world.hpp"
+
+namespace densus {
+
+struct Mat3 {
+  double m[3][3] = {};
+  Mat3& operator+=(const Mat3& o) {
+    for (int a = 0; a < 3; ++a) for (int b = 0; b < 3; ++b) m[a][b] += o.m[a][b];
+    return *this;
+  }
+  Mat3 operator*(double s) const {
+    Mat3 r = *this;
+    for (auto& row : r.m) for (double& v : row) v *= s;
+    return r;
+  }
+  void add_outer(const Vec3& f, const Vec3& l) {
+    for (int a = 0; a < 3; ++a) for (int b = 0; b < 3; ++b) m[a][b] += f[a] * l[b];
+  }
+};
+
+// sum over pairs of force_on_i (x) branch (not divided by V)
+Mat3 pair_virial(std::span<const Vec3> force, std::span<const Vec3> branch);
+// plane contacts of free spheres and the holding forces of glued spheres
+Mat3 plate_virial(std::span<const Vec3> pos, std::span<const Vec3> force, std::span<const uint8_t> body,
+                  const WallContacts& walls, std::span<const double> radius, const Plate plates[2]);
+// -(sum m v' (x) v'), v' the velocity about the affine profile between the plates (free spheres)
+Mat3 inertial_virial(std::span<const Vec3> pos, std::span<const Vec3> vel, std::span<const double> mass,
+                     std::span<const uint8_t> body, const Plate plates[2]);
+
+double solid_volume(std::span<const double> radius);
+
+}  // namespace densus
