@@ -164,20 +164,24 @@ void Simulation::setup_particles() {
       if (v.size() >= 7) p.vel.back() = {v[4], v[5], v[6]};
       if (v.size() >= 10) p.omega.back() = {v[7], v[8], v[9]};
     }
-    set_.particles = p.size();
-    double rs = 0;
-    for (double r : p.radius) rs += r;
-    set_.radius_mean = rs / double(p.size());
-  }
-  if (set_.generated) {
-    double rs = 0;
-    for (double r : p.radius) rs += r;
-    set_.radius_mean = rs / double(p.size());
   }
   w_.plates[0] = Plate{0, {}, 0, {}};
   w_.plates[1] = Plate{H, {}, 0, {}};
   w_.walls.resize(p.size());
+  w_.ref_pos.clear();
+  derive_from_particles();
+}
 
+void Simulation::derive_from_particles() {
+  const Scene& s = scene_;
+  const Particles& p = w_.p;
+  const double rho = set_.density;
+  set_.particles = p.size();
+  {
+    double rs = 0;
+    for (double r : p.radius) rs += r;
+    set_.radius_mean = rs / double(p.size());
+  }
   // Time step: the stiffest element is a sphere on a plate, k = kn_over_r * 2 a_k (model.md 4).
   double dt_crit = 1e300;
   long stiff = 0;
@@ -219,7 +223,6 @@ void Simulation::setup_particles() {
         set_.inertial_number > 0 ? set_.inertial_number / (2 * set_.radius_mean * std::sqrt(rho / set_.normal_stress)) : 0;
   }
   set_.Iv = set_.normal_stress > 0 ? set_.viscosity * set_.shear_rate / set_.normal_stress : 0;
-  w_.ref_pos.clear();
   build_schedule();
 }
 
@@ -387,14 +390,17 @@ void Simulation::run() {
   try {
     RestartData restart;
     if (!opt_.restart.empty()) {
-      setup_particles();  // sizes and settings; the state itself is replaced below
       restart = load_restart(opt_.restart, w_);
+      derive_from_particles();
+      if (restart.dt != w_.dt)
+        throw RunError(opt_.restart + ": the time step of the scene (" + std::to_string(w_.dt) +
+                       " s) differs from the run's (" + std::to_string(restart.dt) + " s)");
       w_.index.build(w_.pairs.i, w_.pairs.j, w_.p.size());
       obs_.step = restart.observed_steps;
       obs_.time = restart.observed_times;
       obs_.values = restart.observables;
       for (const auto& [n, v] : obs_.values) obs_.names.push_back(n);
-    } else {
+    } else if (w_.p.size() == 0) {
       setup_particles();
     }
     for (const auto& wmsg : set_.warnings) say("warning: " + wmsg);

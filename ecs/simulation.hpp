@@ -87,7 +87,8 @@ class Simulation {
   // Runs the whole scene; throws RunError or SceneError. Writes outputs even on failure.
   void run();
   // Single pieces, for tests and benchmarks.
-  void setup_particles();            // generate or load, size the box, dt
+  void setup_particles();            // generate or load, size the box, then derive_from_particles
+  void derive_from_particles();      // dt, shear rate and the schedule from the particles
   void step();                        // one time step of the current phase
   void begin_shear();                 // glue layers, start plates
   bool prepared();                    // at-rest test of the confinement

@@ -173,7 +173,7 @@ RestartData load_restart(const std::string& path, World& w) {
   w.prepare_steps = h5::attr_int(r.id(), "prepare_steps");
   w.time = h5::attr_double(r.id(), "time");
   w.strain = h5::attr_double(r.id(), "strain");
-  w.dt = h5::attr_double(r.id(), "dt");
+  w.dt = out.dt = h5::attr_double(r.id(), "dt");
   w.plate_speed = h5::attr_double(r.id(), "plate_speed");
   w.neighbour_builds = h5::attr_int(r.id(), "neighbour_builds");
   w.box.Lx = h5::attr_double(r.id(), "Lx");

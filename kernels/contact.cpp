@@ -22,17 +22,23 @@ void ContactEvaluator::operator()(const Vec3& l, double ri, double rj, const Vec
   const double kn = pair_stiffness(par.kn_over_r, ri, rj);
   const double fn = kn * (eps - h);
   const double bi = ri + 0.5 * h, bj = rj + 0.5 * h;
+  // Leapfrog: vi, vj, wi, wj are the mid-step values that moved the pair from t - dt to t, so the
+  // slip and the twist of that step are taken about the mid-step normal; with it a rigid rotation
+  // gives zero slip to second order in dt (first order with the end-of-step normal).
+  Vec3 nm = n;
   if (contact) {
+    nm = normal + n;
+    nm = nm / norm(nm);
     // Carry the spring with the frame: the rotation taking the old normal to the new one, then the
     // mean spin of the pair about the normal over the step.
     spring = rotate_a_to_b(spring, normal, n);
-    spring = rotate(spring, n, 0.5 * par.dt * dot(wi + wj, n));
+    spring = rotate(spring, n, 0.5 * par.dt * dot(wi + wj, nm));
     spring -= n * dot(spring, n);
   } else {
     spring = {};
   }
-  // Slip velocity of j's contact point relative to i's.
-  const Vec3 vrel = (vj - vi) - cross(wi * bi + wj * bj, n);
+  // Slip velocity of j's contact point relative to i's, in the current tangent plane.
+  const Vec3 vrel = (vj - vi) - cross(wi * bi + wj * bj, nm);
   const Vec3 vt = vrel - n * dot(vrel, n);
   spring += vt * (par.ks_ratio * kn * par.dt);
   const double cap = par.tan_phi * fn;

@@ -1,0 +1,108 @@
+// Same bits on 1 and 2 threads; a restarted run ends bit-identical to an uninterrupted one;
+// a NaN mid-run is reported with the particle and the step, and what was written survives.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <limits>
+#include <fstream>
+#include <sstream>
+
+#include "ecs/h5.hpp"
+#include "ecs/scene.hpp"
+#include "ecs/simulation.hpp"
+#include "ecs/snapshot.hpp"
+
+using namespace densus;
+
+namespace {
+
+const char* scene_text =
+    "[particles]\ncount = 300\nseed = 11\n[shear]\ninertial_number = 0.05\n"
+    "[run]\nobserve_interval = 100\nsnapshot_interval = 1500\n[output]\nprogress = false\n";
+
+Scene with(std::initializer_list<const char*> sets) {
+  Scene s = load_scene_text(scene_text, "det.toml");
+  for (const char* a : sets) s.set(a);
+  return s;
+}
+
+World run(const Scene& s, const std::string& dir, int threads, const std::string& restart = "") {
+  std::filesystem::remove_all(dir);
+  RunOptions opt;
+  opt.out_dir = dir;
+  opt.threads = threads;
+  opt.quiet = true;
+  opt.restart = restart;
+  Simulation sim(s, opt);
+  sim.run();
+  return sim.world();
+}
+
+void expect_identical(const World& a, const World& b) {
+  ASSERT_EQ(a.p.size(), b.p.size());
+  EXPECT_EQ(a.step, b.step);
+  EXPECT_EQ(a.time, b.time);
+  EXPECT_EQ(a.strain, b.strain);
+  for (std::size_t k = 0; k < a.p.size(); ++k) {
+    ASSERT_EQ(a.p.pos[k], b.p.pos[k]) << "particle " << k;
+    ASSERT_EQ(a.p.vel[k], b.p.vel[k]) << "particle " << k;
+    ASSERT_EQ(a.p.omega[k], b.p.omega[k]) << "particle " << k;
+  }
+  EXPECT_EQ(a.plates[1].y, b.plates[1].y);
+  EXPECT_EQ(a.plates[1].vel, b.plates[1].vel);
+}
+
+}  // namespace
+
+TEST(Determinism, SameBitsOnOneAndTwoThreads) {
+  const Scene s = with({"run.steps=3000"});
+  const World a = run(s, testing::TempDir() + "/densus_t1", 1);
+  const World b = run(s, testing::TempDir() + "/densus_t2", 2);
+  expect_identical(a, b);
+  EXPECT_GT(a.neighbour_builds, 1);  // the pair list was rebuilt with state carried over
+}
+
+TEST(Determinism, RestartContinuesBitIdentical) {
+  const std::string base = testing::TempDir() + "/densus_restart";
+  const World whole = run(with({"run.steps=3000"}), base + "_whole", 2);
+  run(with({"run.steps=1500"}), base + "_first", 2);  // stops after its snapshot at step 1500
+  const Scene stored = load_scene_text(read_scene_toml(base + "_first/run.h5"), "stored");
+  Scene cont = stored;
+  cont.set("run.steps=3000");
+  const World resumed = run(cont, base + "_second", 1, base + "_first/run.h5");
+  expect_identical(whole, resumed);
+}
+
+TEST(Determinism, NonFiniteStateIsReportedAndOutputKept) {
+  const std::string dir = testing::TempDir() + "/densus_nan";
+  std::filesystem::remove_all(dir);
+  const char* text =
+      "[particles]\ndensity = 2500\ninline = [[0.2, 0.5, 0.5, 0.025], [0.7, 0.5, 0.5, 0.025]]\n"
+      "[box]\nlength_x = 1.0\nheight = 1.0\n[prepare]\nenabled = false\n"
+      "[shear]\nservo = false\nshear_rate = 0.0\nglue_gap = -1.0\n"
+      "[run]\nsteps = 100\nobserve_interval = 1\nsnapshot_interval = 1\n[output]\nprogress = false\n";
+  RunOptions opt;
+  opt.out_dir = dir;
+  opt.quiet = true;
+  Simulation sim(load_scene_text(text, "nan.toml"), opt);
+  sim.setup_particles();
+  // A corrupted state (as an overflow would leave it) in sphere 1, which touches nothing.
+  sim.world().p.vel[1].y = std::numeric_limits<double>::quiet_NaN();
+  try {
+    sim.run();
+    FAIL() << "a non-finite state went unnoticed";
+  } catch (const RunError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("particle 1 has a non-finite state"), std::string::npos) << m;
+    EXPECT_NE(m.find("shear step 0"), std::string::npos) << m;
+  }
+  // What was written before the failure is readable, and the summary says what happened.
+  auto f = h5::open_file(dir + "/run.h5");
+  EXPECT_TRUE(h5::exists(f.id(), "/particles/grains/position/value"));
+  EXPECT_TRUE(h5::exists(f.id(), "/observables/T_y/value"));
+  std::ifstream js(dir + "/summary.json");
+  std::stringstream buf;
+  buf << js.rdbuf();
+  EXPECT_NE(buf.str().find("\"status\": \"failed\""), std::string::npos);
+  EXPECT_NE(buf.str().find("particle 1"), std::string::npos);
+}

@@ -1,0 +1,75 @@
+// HDF5: the H5MD layout, the snapshot round trip and the summary contract.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "ecs/h5.hpp"
+#include "ecs/scene.hpp"
+#include "ecs/simulation.hpp"
+#include "ecs/snapshot.hpp"
+
+using namespace densus;
+
+namespace {
+const char* small_scene =
+    "[particles]\ncount = 150\nseed = 3\n[run]\nsteps = 600\nobserve_interval = 50\nsnapshot_interval = 300\n"
+    "average_from_strain = 0.0\n[shear]\ninertial_number = 0.05\n[output]\nprogress = false\n";
+}
+
+TEST(IO, SnapshotRoundTripAndH5mdLayout) {
+  const std::string dir = testing::TempDir() + "/densus_io";
+  std::filesystem::remove_all(dir);
+  RunOptions opt;
+  opt.out_dir = dir;
+  opt.quiet = true;
+  Simulation sim(load_scene_text(small_scene, "small.toml"), opt);
+  sim.run();
+  const World& w = sim.world();
+
+  World back;
+  const RestartData r = load_restart(dir + "/run.h5", back);
+  EXPECT_EQ(back.step, w.step);
+  EXPECT_EQ(back.time, w.time);
+  EXPECT_EQ(back.strain, w.strain);
+  ASSERT_EQ(back.p.size(), w.p.size());
+  for (std::size_t k = 0; k < w.p.size(); ++k) {
+    ASSERT_EQ(back.p.pos[k], w.p.pos[k]);
+    ASSERT_EQ(back.p.vel[k], w.p.vel[k]);
+    ASSERT_EQ(back.p.omega[k], w.p.omega[k]);
+    ASSERT_EQ(back.p.radius[k], w.p.radius[k]);
+    ASSERT_EQ(back.p.body[k], w.p.body[k]);
+  }
+  ASSERT_EQ(back.pairs.i, w.pairs.i);
+  for (std::size_t q = 0; q < w.pairs.size(); ++q) ASSERT_EQ(back.pairs.spring[q], w.pairs.spring[q]);
+  EXPECT_EQ(back.plates[1].y, w.plates[1].y);
+  EXPECT_EQ(back.plates[1].vel, w.plates[1].vel);
+  // Observables: one row per 50 steps from step 0 to 600.
+  EXPECT_EQ(r.observed_steps.size(), 13u);
+  EXPECT_EQ(r.observables.at("mu").size(), 13u);
+  EXPECT_EQ(r.observables.at("mu").back(), sim.observables()["mu"].back());
+
+  auto f = h5::open_file(dir + "/run.h5");
+  for (const char* path : {"/h5md", "/h5md/author", "/h5md/creator", "/parameters", "/particles/grains/position/value",
+                           "/particles/grains/position/step", "/particles/grains/position/time",
+                           "/particles/grains/box/edges/value", "/observables/T_x/value", "/observables/phi/step"})
+    EXPECT_TRUE(h5::exists(f.id(), path)) << path;
+  std::vector<hsize_t> dims;
+  h5::read_double(f.id(), "/particles/grains/position/value", &dims);
+  ASSERT_EQ(dims.size(), 3u);
+  EXPECT_EQ(dims[0], 3u);  // frames at steps 0, 300, 600
+  EXPECT_EQ(dims[1], 150u);
+  EXPECT_EQ(dims[2], 3u);
+  const Scene stored = load_scene_text(read_scene_toml(dir + "/run.h5"), "stored");
+  EXPECT_EQ(stored.integer("particles.count"), 150);
+
+  std::ifstream js(dir + "/summary.json");
+  std::stringstream buf;
+  buf << js.rdbuf();
+  for (const char* key : {"scene", "particles", "steps", "dt", "wall_seconds", "particle_steps_per_second", "threads",
+                          "strain", "Iv", "I", "normal_stress", "shear_rate", "viscosity", "mu", "mu_err", "phi",
+                          "phi_err", "mu_contact", "mu_lub_normal", "mu_lub_shear", "mu_fluid", "mu_inertial",
+                          "sigma_xy_over_Tx"})
+    EXPECT_NE(buf.str().find(std::string("\"") + key + "\":"), std::string::npos) << key;
+}
