@@ -18,6 +18,12 @@ option(DENSUS_BENCH "build the benchmarks" ON)
 find_package(TBB REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(tomlplusplus REQUIRED)
+find_package(CGAL REQUIRED)
+
+# CGAL is slow to compile: it lives in this one translation unit behind flow/triangulation.hpp.
+add_library(densus_triangulation STATIC flow/triangulation.cpp)
+target_include_directories(densus_triangulation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(densus_triangulation PRIVATE CGAL::CGAL)
 
 # Core library: the world, its kernels and the run driver. No CGAL or CHOLMOD here:
 # a dry scene pays only for what it uses.
@@ -37,9 +43,10 @@ add_library(densus_core STATIC
   kernels/plates.cpp
   kernels/stress.cpp
   kernels/packing.cpp
+  kernels/lubrication.cpp
 )
 target_include_directories(densus_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
-target_link_libraries(densus_core PUBLIC TBB::tbb ${HDF5_C_LIBRARIES} tomlplusplus::tomlplusplus)
+target_link_libraries(densus_core PUBLIC TBB::tbb ${HDF5_C_LIBRARIES} tomlplusplus::tomlplusplus densus_triangulation)
 target_compile_definitions(densus_core PUBLIC ${HDF5_DEFINITIONS})
 
 add_executable(densus tools/densus.cpp)

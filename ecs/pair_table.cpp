@@ -19,6 +19,10 @@ void Particles::add(const Vec3& p, double r, double density, int64_t ident) {
 void Pairs::resize(std::size_t n) {
   i.resize(n); j.resize(n); spring.resize(n); normal.resize(n); branch.resize(n); gap.resize(n);
   f_contact.resize(n); t_contact_i.resize(n); t_contact_j.resize(n); contact.resize(n);
+  if (lubricated) {
+    edge.resize(n); lub_fn.resize(n); f_lub_normal.resize(n); f_lub_shear.resize(n); t_lub_i.resize(n);
+    t_lub_j.resize(n); lub_coef.resize(4 * n); lub_rate.resize(3 * n);
+  }
 }
 
 void WallContacts::resize(std::size_t n) {
@@ -29,6 +33,7 @@ void WallContacts::resize(std::size_t n) {
 
 void rebuild_pairs(Pairs& pairs, std::vector<uint32_t>&& ni, std::vector<uint32_t>&& nj) {
   Pairs next;
+  next.lubricated = pairs.lubricated;
   next.resize(ni.size());
   // Both lists are sorted by (i, j): a two-pointer merge carries the persisting state over.
   std::size_t o = 0;
@@ -45,9 +50,38 @@ void rebuild_pairs(Pairs& pairs, std::vector<uint32_t>&& ni, std::vector<uint32_
       next.f_contact[p] = pairs.f_contact[o];
       next.t_contact_i[p] = pairs.t_contact_i[o];
       next.t_contact_j[p] = pairs.t_contact_j[o];
+      if (pairs.lubricated) {
+        next.lub_fn[p] = pairs.lub_fn[o];
+        next.f_lub_normal[p] = pairs.f_lub_normal[o];
+        next.f_lub_shear[p] = pairs.f_lub_shear[o];
+        next.t_lub_i[p] = pairs.t_lub_i[o];
+        next.t_lub_j[p] = pairs.t_lub_j[o];
+      }
     }
   }
   pairs = std::move(next);
+}
+
+void merge_pair_lists(std::vector<uint32_t>& ai, std::vector<uint32_t>& aj, std::span<const uint32_t> bi,
+                      std::span<const uint32_t> bj, std::vector<uint8_t>& flag) {
+  std::vector<uint32_t> ui, uj;
+  ui.reserve(ai.size() + bi.size());
+  uj.reserve(ai.size() + bi.size());
+  flag.clear();
+  flag.reserve(ai.size() + bi.size());
+  std::size_t a = 0, b = 0;
+  auto less = [](uint32_t i1, uint32_t j1, uint32_t i2, uint32_t j2) { return i1 < i2 || (i1 == i2 && j1 < j2); };
+  while (a < ai.size() || b < bi.size()) {
+    if (b == bi.size() || (a < ai.size() && less(ai[a], aj[a], bi[b], bj[b]))) {
+      ui.push_back(ai[a]); uj.push_back(aj[a]); flag.push_back(0); ++a;
+    } else if (a == ai.size() || less(bi[b], bj[b], ai[a], aj[a])) {
+      ui.push_back(bi[b]); uj.push_back(bj[b]); flag.push_back(1); ++b;
+    } else {
+      ui.push_back(ai[a]); uj.push_back(aj[a]); flag.push_back(1); ++a; ++b;
+    }
+  }
+  ai = std::move(ui);
+  aj = std::move(uj);
 }
 
 void PairIndex::build(std::span<const uint32_t> pi, std::span<const uint32_t> pj, std::size_t n) {

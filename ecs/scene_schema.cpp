@@ -79,6 +79,13 @@ const std::vector<KeySpec>& scene_schema() {
       {"lubrication.rolling_prefactor", K::real, "0.15", 0, 10, "",
        "c_r of nu_r: 3/20 (Jeffrey & Onishi, default) or the paper's printed 3/2"},
       {"lubrication.viscoelastic", K::boolean, "true", 0, 0, "", "Maxwell element in series with the normal film"},
+      {"lubrication.regularisation", K::string, "\"max\"", 0, 0, "",
+       "gap used in the coefficients: \"max\" = max(h, eps), \"shift\" = max(h, 0) + eps (authors' code)"},
+      {"lubrication.rebuild_displacement", K::real, "0.2", 1e-3, 10, "",
+       "triangulation rebuilt when a sphere moved this far (units of mean radius) since the last build"},
+      {"lubrication.rebuild_interval", K::integer, "0", 0, big, "steps", "also rebuild every this many steps (0: off)"},
+      {"lubrication.step_factor", K::real, "0.1", 1e-6, 10, "",
+       "dt <= factor / D_lub, D_lub the viscous rate of one pair at h = eps (accuracy; stability needs none)"},
       {"output.pairs_interval", K::integer, "0", 0, big, "steps", "per-pair microstructure export (0: off)"},
       {"output.progress", K::boolean, "true", 0, 0, "", "progress lines (strain, steps/s, ETA) on stderr"},
   };

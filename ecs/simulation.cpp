@@ -18,6 +18,7 @@
 #include "kernels/packing.hpp"
 #include "kernels/plates.hpp"
 #include "kernels/stress.hpp"
+#include "flow/triangulation.hpp"
 #include "kernels/walls.hpp"
 
 namespace densus {
@@ -118,8 +119,28 @@ Settings derive_settings(const Scene& s) {
   t.progress = s.flag("output.progress");
   if ((t.servo || t.prepare) && !(t.normal_stress > 0))
     throw SceneError(s.at("shear.normal_stress") + "must be > 0 with the servo or the confinement on");
-  if (t.viscosity > 0)
-    throw SceneError(s.at("fluid.viscosity") + "lubrication is not available in this build yet (use 0: dry)");
+  t.lub.viscosity = t.viscosity;
+  t.lub.normal = s.flag("lubrication.normal");
+  t.lub.shear = s.flag("lubrication.shear");
+  t.lub.rolling = s.flag("lubrication.rolling");
+  t.lub.twisting = s.flag("lubrication.twisting");
+  t.lub.viscoelastic = s.flag("lubrication.viscoelastic");
+  t.lub.roughness = t.contact.roughness;
+  t.lub.rolling_prefactor = s.real("lubrication.rolling_prefactor");
+  t.lub.kn_over_r = t.contact.kn_over_r;
+  const std::string reg = s.text("lubrication.regularisation");
+  if (reg != "max" && reg != "shift")
+    throw SceneError(s.at("lubrication.regularisation") + "expected \"max\" or \"shift\", got \"" + reg + "\"");
+  t.lub.shift = reg == "shift";
+  const std::string mode = s.text("lubrication.pairs");
+  if (mode != "triangulation" && mode != "cutoff")
+    throw SceneError(s.at("lubrication.pairs") + "expected \"triangulation\" or \"cutoff\", got \"" + mode + "\"");
+  t.lubrication = t.viscosity > 0 && (t.lub.normal || t.lub.shear || t.lub.rolling || t.lub.twisting);
+  t.triangulation = t.lubrication && mode == "triangulation";
+  t.lub.cutoff = t.lubrication && !t.triangulation ? s.real("lubrication.cutoff") : -1;
+  t.tri_rebuild_displacement = s.real("lubrication.rebuild_displacement");
+  t.tri_rebuild_interval = s.integer("lubrication.rebuild_interval");
+  t.lub_step_factor = s.real("lubrication.step_factor");
   if (s.flag("fluid.coupling"))
     throw SceneError(s.at("fluid.coupling") + "DEM-PFV coupling is not available in this build yet");
   return t;
@@ -193,6 +214,28 @@ void Simulation::derive_from_particles() {
   std::ostringstream lim;
   lim << "contact stiffness of particle " << p.id[stiff] << " on a plate (sqrt(m/k_n) = " << dt_crit << " s)";
   set_.dt_limit = lim.str();
+  // Lubrication: the viscous rate of one pair at h = eps with the largest partner bounds dt for accuracy
+  // (the implicit limit of lubrication.hpp keeps any dt stable).
+  set_.dt_lub = 1e300;
+  if (set_.lubrication) {
+    double rmax = 0;
+    for (double r : p.radius) rmax = std::max(rmax, r);
+    long which = 0;
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      const double am = 0.5 * (p.radius[k] + rmax), eps = set_.contact.roughness * am;
+      const LubCoefficients c = lubrication_coefficients(set_.lub, eps, am);
+      const double b = p.radius[k] + 0.5 * eps;
+      const double rt = (c.nu_s + (set_.lub.viscoelastic ? 0 : c.nu_n)) / p.mass[k];
+      const double rr = (b * b * c.nu_s + c.nu_r + c.nu_t) / p.inertia[k];
+      const double d = 1 / std::max({rt, rr, 1e-300});
+      if (d < set_.dt_lub) { set_.dt_lub = d; which = long(k); }
+    }
+    if (!s.has("time.dt") && set_.lub_step_factor * set_.dt_lub < s.real("time.step_factor") * dt_crit) {
+      std::ostringstream l;
+      l << "lubrication of particle " << p.id[which] << " at h = eps (1/D = " << set_.dt_lub << " s)";
+      set_.dt_limit = l.str();
+    }
+  }
   if (s.has("time.dt")) {
     set_.dt = s.real("time.dt");
     if (set_.dt > dt_crit) {
@@ -203,11 +246,16 @@ void Simulation::derive_from_particles() {
     }
     if (set_.dt > 0.3 * dt_crit)
       set_.warnings.push_back("time.dt is above 0.3 of the stable limit: expect poor energy conservation");
+    if (set_.dt > set_.lub_step_factor * set_.dt_lub)
+      set_.warnings.push_back("time.dt is above lubrication.step_factor / D_lub: viscous forces are limited by the "
+                              "implicit factor (check max_dt_D in the summary)");
   } else {
-    set_.dt = s.real("time.step_factor") * dt_crit;
+    set_.dt = std::min(s.real("time.step_factor") * dt_crit, set_.lub_step_factor * set_.dt_lub);
   }
-  w_.dt = set_.dt;
-  set_.contact.dt = set_.dt;
+  set_.dt_prepare = s.real("time.step_factor") * dt_crit;
+  if (s.has("time.dt")) set_.dt_prepare = set_.dt;
+  // Confinement is dry (no lubrication) at the contact time step; the shear phase uses set_.dt.
+  w_.dt = w_.phase == Phase::prepare && set_.prepare ? set_.dt_prepare : set_.dt;
 
   // Shear rate from the scene (alternatives), with d = 2 * mean radius.
   if (s.has("shear.shear_rate")) {
@@ -227,31 +275,79 @@ void Simulation::derive_from_particles() {
 }
 
 void Simulation::rebuild_neighbours() {
-  const double range = 1 + 0.5 * set_.contact.roughness;
+  double range = 1 + 0.5 * set_.contact.roughness;
+  if (set_.lub.cutoff >= 0) range = std::max(range, 1 + 0.5 * set_.lub.cutoff);
   auto cand = find_pairs(w_.box, w_.p.pos, w_.p.radius, range, set_.skin * set_.radius_mean);
+  std::vector<uint8_t> edge;
+  if (set_.triangulation) {
+    const auto tri = triangulation_edges(w_.box, w_.p.pos, w_.p.radius, w_.plates[0].y, w_.plates[1].y);
+    merge_pair_lists(cand.i, cand.j, tri.i, tri.j, edge);
+  }
+  w_.pairs.lubricated = set_.lubrication;
   rebuild_pairs(w_.pairs, std::move(cand.i), std::move(cand.j));
+  if (set_.lubrication) {
+    if (set_.triangulation) w_.pairs.edge = std::move(edge);
+    else std::fill(w_.pairs.edge.begin(), w_.pairs.edge.end(), uint8_t(1));
+  }
   w_.index.build(w_.pairs.i, w_.pairs.j, w_.p.size());
   w_.ref_pos = w_.p.pos;
+  w_.ref_step = w_.step;
+  w_.ref_strain = w_.strain;
   ++w_.neighbour_builds;
 }
 
 void Simulation::build_schedule() {
   sched_.clear();
   sched_.add("neighbours", [this] {
-    if (w_.ref_pos.size() != w_.p.size() ||
-        max_displacement(w_.box, w_.p.pos, w_.ref_pos) > 0.5 * set_.skin * set_.radius_mean)
-      rebuild_neighbours();
+    if (w_.ref_pos.size() != w_.p.size()) return rebuild_neighbours();
+    double limit = 0.5 * set_.skin * set_.radius_mean;
+    if (set_.triangulation) {
+      limit = std::min(limit, set_.tri_rebuild_displacement * set_.radius_mean);
+      if (set_.tri_rebuild_interval > 0 && w_.step - w_.ref_step >= set_.tri_rebuild_interval)
+        return rebuild_neighbours();
+    }
+    if (w_.phase == Phase::prepare || w_.plate_speed == 0) {
+      if (max_displacement(w_.box, w_.p.pos, w_.ref_pos) > limit) rebuild_neighbours();
+      return;
+    }
+    // Under shear, the affine flow moves neighbours apart only by gammadot t (y_j - y_i): a pair list
+    // built with skin s stays complete while 2 max|non-affine displacement| + strain * reach < s
+    // (triangle inequality on the relative displacement), and so does the triangulation's tolerance.
+    const double strain = w_.strain - w_.ref_strain;
+    double rmax = 0;
+    for (double r : w_.p.radius) rmax = std::max(rmax, r);
+    const double reach = 2 * rmax * (1 + 0.5 * std::max(set_.contact.roughness, set_.lub.cutoff)) +
+                         set_.skin * set_.radius_mean;
+    const double na = max_nonaffine_displacement(w_.box, w_.p.pos, w_.ref_pos, w_.p.body, w_.plates[0].y,
+                                                 w_.plates[1].y, strain);
+    if (2 * na + std::abs(strain) * reach > 2 * limit) rebuild_neighbours();
   });
   sched_.add("contact", [this] {
     ContactParams c = set_.contact;
+    c.dt = w_.dt;
     if (w_.phase == Phase::prepare) c.tan_phi = set_.prepare_tan_phi;
     contact_forces(w_.box, c, w_.p.pos, w_.p.vel, w_.p.omega, w_.p.radius, w_.p.body, contact_spans(w_.pairs));
     ContactParams cw = c;
     wall_forces(cw, w_.plates, w_.p.pos, w_.p.vel, w_.p.omega, w_.p.radius, w_.p.body, w_.walls);
   });
+  if (set_.lubrication) {
+    w_.lub_D.assign(w_.p.size(), 0.0);
+    sched_.add("lubrication", [this] {
+      if (w_.phase == Phase::prepare) return;  // confinement is dry
+      Pairs& q = w_.pairs;
+      const LubPairSpans spans{q.i, q.j, q.edge, q.lub_fn, q.f_lub_normal, q.f_lub_shear, q.t_lub_i, q.t_lub_j,
+                               q.lub_coef, q.lub_rate};
+      lubrication_coefficients_pass(w_.box, set_.lub, w_.p.pos, w_.p.radius, w_.p.body, spans);
+      lubrication_rates(q.i, w_.index, q.lub_rate, w_.p.mass, w_.p.inertia, w_.lub_D);
+      lubrication_forces(w_.box, set_.lub, w_.p.pos, w_.p.vel, w_.p.omega, w_.p.radius, w_.p.body, w_.lub_D, spans);
+    });
+  }
   sched_.add("gather", [this] {
-    const PairForceTerm terms[] = {{w_.pairs.f_contact, w_.pairs.t_contact_i, w_.pairs.t_contact_j}};
-    gather_forces(w_.pairs.i, w_.index, terms, w_.walls, w_.p.force, w_.p.torque);
+    const Pairs& q = w_.pairs;
+    const PairForceTerm terms[] = {{q.f_contact, q.t_contact_i, q.t_contact_j},
+                                   {q.f_lub_normal, {}, {}},
+                                   {q.f_lub_shear, q.t_lub_i, q.t_lub_j}};
+    gather_forces(q.i, w_.index, std::span(terms, set_.lubrication ? 3 : 1), w_.walls, w_.p.force, w_.p.torque);
   });
   sched_.add("plates", [this] {
     plate_forces(w_.p.force, w_.p.body, w_.walls, w_.plates);
@@ -321,6 +417,7 @@ void Simulation::begin_shear() {
     }
   }
   w_.phase = Phase::shear;
+  w_.dt = set_.dt;
   w_.prepare_steps = w_.step;
   w_.step = 0;
   w_.strain = 0;
@@ -335,6 +432,16 @@ void Simulation::observe() {
                    plate_virial(w_.p.pos, w_.p.force, w_.p.body, w_.walls, w_.p.radius, w_.plates)) *
                   (1 / V);
   const Mat3 si = inertial_virial(w_.p.pos, w_.p.vel, w_.p.mass, w_.p.body, w_.plates) * (1 / V);
+  Mat3 sln, sls;
+  double max_dtD = 0, mean_dtD = 0;
+  if (set_.lubrication) {
+    sln = pair_virial(w_.pairs.f_lub_normal, w_.pairs.branch) * (1 / V);
+    sls = pair_virial(w_.pairs.f_lub_shear, w_.pairs.branch) * (1 / V);
+    for (double d : w_.lub_D) {
+      max_dtD = std::max(max_dtD, d * w_.dt);
+      mean_dtD += d * w_.dt / double(w_.lub_D.size());
+    }
+  }
   long contacts = 0, nfree = 0;
   for (uint8_t c : w_.pairs.contact) contacts += c;
   for (uint8_t b : w_.p.body) nfree += b == uint8_t(Body::free);
@@ -346,12 +453,21 @@ void Simulation::observe() {
       {"T_y", Ty},
       {"mu", Ty != 0 ? Tx / Ty : 0},
       {"phi", solid_volume(w_.p.radius) / V},
-      {"sigma_xy", sc.m[0][1] + si.m[0][1]},
+      // central half of the gap: away from the glued layers and the wall layering
+      {"phi_bulk", solid_volume_in_slab(w_.p.pos, w_.p.radius, w_.plates[0].y + 0.25 * H, w_.plates[1].y - 0.25 * H) /
+                       (0.5 * V)},
+      {"sigma_xy", sc.m[0][1] + si.m[0][1] + sln.m[0][1] + sls.m[0][1]},
       {"sigma_xy_contact", sc.m[0][1]},
       {"sigma_yy_contact", sc.m[1][1]},
       {"sigma_xx_contact", sc.m[0][0]},
       {"sigma_zz_contact", sc.m[2][2]},
       {"sigma_xy_inertial", si.m[0][1]},
+      {"sigma_xy_lub_normal", sln.m[0][1]},
+      {"sigma_xy_lub_shear", sls.m[0][1]},
+      {"sigma_yy_lub_normal", sln.m[1][1]},
+      {"sigma_yy_lub_shear", sls.m[1][1]},
+      {"max_dt_D", max_dtD},
+      {"mean_dt_D", mean_dtD},
       {"kinetic_energy", kinetic_energy(w_.p)},
       {"coordination", nfree ? 2.0 * double(contacts) / double(w_.p.size()) : 0},
       {"contacts", double(contacts)},
@@ -392,9 +508,10 @@ void Simulation::run() {
     if (!opt_.restart.empty()) {
       restart = load_restart(opt_.restart, w_);
       derive_from_particles();
-      if (restart.dt != w_.dt)
+      if (w_.phase == Phase::shear && restart.dt != set_.dt)
         throw RunError(opt_.restart + ": the time step of the scene (" + std::to_string(w_.dt) +
                        " s) differs from the run's (" + std::to_string(restart.dt) + " s)");
+      w_.dt = restart.dt;
       w_.index.build(w_.pairs.i, w_.pairs.j, w_.p.size());
       obs_.step = restart.observed_steps;
       obs_.time = restart.observed_times;

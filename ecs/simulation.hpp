@@ -12,6 +12,7 @@
 #include "ecs/schedule.hpp"
 #include "ecs/world.hpp"
 #include "kernels/contact.hpp"
+#include "kernels/lubrication.hpp"
 
 namespace densus {
 
@@ -33,7 +34,7 @@ struct Settings {
   int64_t prepare_max_steps = 0;
   bool prepare = true;
   double skin = 0;
-  double dt = 0, dt_crit = 0;
+  double dt = 0, dt_crit = 0, dt_prepare = 0;
   std::string dt_limit;  // what limits dt
   double normal_stress = 0, shear_rate = 0, inertial_number = 0, Iv = 0, viscosity = 0;
   bool servo = true, initial_profile = true;
@@ -43,6 +44,13 @@ struct Settings {
   double average_from = 0;
   int64_t blocks = 10, observe_interval = 200, snapshot_interval = 20000, threads = 0;
   bool progress = true;
+  // lubrication
+  bool lubrication = false;
+  LubricationParams lub;
+  bool triangulation = false;      // pairs from the regular triangulation (else the cut-off)
+  double tri_rebuild_displacement = 0;
+  int64_t tri_rebuild_interval = 0;
+  double lub_step_factor = 0.2, dt_lub = 0;
   std::vector<std::string> warnings;
 };
 
@@ -62,6 +70,9 @@ struct World {
   WallContacts walls;
   Plate plates[2];
   std::vector<Vec3> ref_pos;  // positions at the last neighbour build
+  int64_t ref_step = 0;       // step of the last neighbour build
+  double ref_strain = 0;      // strain at the last neighbour build
+  std::vector<double> lub_D;  // per particle: largest viscous rate (lubrication)
   Phase phase = Phase::prepare;
   int64_t step = 0;           // steps in the current phase
   int64_t prepare_steps = 0;

@@ -147,6 +147,12 @@ void RunFile::snapshot(const World& w) {
   write_vec3(r.id(), "pair_t_contact_j", q.t_contact_j);
   h5::write(r.id(), "pair_gap", {hsize_t(q.size())}, q.gap.data());
   write_ints(r.id(), "pair_contact", q.contact);
+  h5::attr(r.id(), "ref_step", w.ref_step);
+  h5::attr(r.id(), "ref_strain", w.ref_strain);
+  if (q.lubricated) {
+    write_ints(r.id(), "pair_edge", q.edge);
+    h5::write(r.id(), "pair_lub_fn", {hsize_t(q.size())}, q.lub_fn.data());
+  }
   for (int k = 0; k < 2; ++k) {
     const std::string s = std::to_string(k);
     write_vec3(r.id(), "wall_spring" + s, w.walls.spring[k]);
@@ -206,6 +212,16 @@ RestartData load_restart(const std::string& path, World& w) {
   q.t_contact_j = read_vec3(r.id(), "pair_t_contact_j");
   q.gap = h5::read_double(r.id(), "pair_gap");
   q.contact = read_ints<uint8_t>(r.id(), "pair_contact");
+  w.ref_step = h5::attr_int(r.id(), "ref_step");
+  w.ref_strain = h5::attr_double(r.id(), "ref_strain");
+  if (h5::exists(r.id(), "pair_edge")) {
+    q.lubricated = true;
+    const std::size_t m = q.i.size();
+    q.edge = read_ints<uint8_t>(r.id(), "pair_edge");
+    q.lub_fn = h5::read_double(r.id(), "pair_lub_fn");
+    q.f_lub_normal.assign(m, {}); q.f_lub_shear.assign(m, {}); q.t_lub_i.assign(m, {}); q.t_lub_j.assign(m, {});
+    q.lub_coef.assign(4 * m, 0); q.lub_rate.assign(3 * m, 0);
+  }
   for (int k = 0; k < 2; ++k) {
     const std::string s = std::to_string(k);
     w.walls.spring[k] = read_vec3(r.id(), "wall_spring" + s);

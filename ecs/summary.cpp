@@ -89,6 +89,9 @@ void write_summary_json(const std::string& path, const SummaryInput& in) {
   put("mu_err", num(mu.samples ? mu.err : NAN));
   put("phi", num(phi.samples ? phi.mean : NAN));
   put("phi_err", num(phi.samples ? phi.err : NAN));
+  const BlockMean phib = avg("phi_bulk");
+  put("phi_bulk", num(phib.samples ? phib.mean : NAN));
+  put("phi_bulk_err", num(phib.samples ? phib.err : NAN));
   put("T_x", num(Tx.samples ? Tx.mean : NAN));
   put("T_y", num(Ty.samples ? Ty.mean : NAN));
   auto part = [&](const std::string& key, const std::string& series) {
@@ -97,8 +100,13 @@ void write_summary_json(const std::string& path, const SummaryInput& in) {
     put(key, num(b.samples ? b.mean / s.normal_stress : NAN));
   };
   part("mu_contact", "sigma_xy_contact");
-  part("mu_lub_normal", "sigma_xy_lub_normal");
-  part("mu_lub_shear", "sigma_xy_lub_shear");
+  if (s.lubrication) {
+    part("mu_lub_normal", "sigma_xy_lub_normal");
+    part("mu_lub_shear", "sigma_xy_lub_shear");
+  } else {
+    put("mu_lub_normal", "null");
+    put("mu_lub_shear", "null");
+  }
   part("mu_fluid", "sigma_xy_fluid");
   part("mu_inertial", "sigma_xy_inertial");
   if (have) {
@@ -106,6 +114,13 @@ void write_summary_json(const std::string& path, const SummaryInput& in) {
     put("sigma_xy_over_Tx", num(sxy.samples && Tx.mean != 0 ? sxy.mean / Tx.mean : NAN));
   } else {
     put("sigma_xy_over_Tx", "null");
+  }
+  if (s.lubrication && have) {
+    double m = 0;
+    for (double x : o["max_dt_D"]) m = std::max(m, x);
+    put("max_dt_D", num(m));
+    put("mean_dt_D", num(avg("mean_dt_D").mean));
+    put("lubrication_pairs", str(s.triangulation ? "triangulation" : "cutoff"));
   }
   for (const auto& [name, sec] : in.timings) put("time_" + name, num(sec));
   std::ofstream out(path + ".tmp");

@@ -49,6 +49,13 @@ struct Pairs {
   std::vector<Vec3> t_contact_i;  // contact torque on i
   std::vector<Vec3> t_contact_j;  // contact torque on j
   std::vector<uint8_t> contact;   // 1 while h < eps
+  // Lubrication components (sized only when a scene enables lubrication)
+  std::vector<uint8_t> edge;      // 1: lubricated pair (triangulation edge, or any pair with the cut-off)
+  std::vector<double> lub_fn;     // Maxwell normal force state (>0 repulsive)
+  std::vector<Vec3> f_lub_normal, f_lub_shear, t_lub_i, t_lub_j;
+  std::vector<double> lub_coef;   // 4 per pair
+  std::vector<double> lub_rate;   // 3 per pair
+  bool lubricated = false;
   std::size_t size() const { return i.size(); }
   void resize(std::size_t n);
 };
@@ -56,6 +63,10 @@ struct Pairs {
 // Replace the pair set by the new sorted candidate list (i < j), carrying the state of every pair
 // that persists (springs, normals, lubrication state) so a rebuild never makes a force jump.
 void rebuild_pairs(Pairs& pairs, std::vector<uint32_t>&& ni, std::vector<uint32_t>&& nj);
+
+// Sorted union of two sorted pair lists (i, j) in place in (ai, aj); flag[p] = 1 where the pair is in b.
+void merge_pair_lists(std::vector<uint32_t>& ai, std::vector<uint32_t>& aj, std::span<const uint32_t> bi,
+                      std::span<const uint32_t> bj, std::vector<uint8_t>& flag);
 
 // CSR index from particle to its pairs: pairs of particle k are entries[offsets[k] .. offsets[k+1]),
 // each a pair index; the sign (+1 when k is the pair's i) follows from comparing ids.

@@ -131,4 +131,20 @@ double max_displacement(const Box& box, std::span<const Vec3> pos, std::span<con
       [](double a, double b) { return std::max(a, b); }));
 }
 
+double max_nonaffine_displacement(const Box& box, std::span<const Vec3> pos, std::span<const Vec3> ref,
+                                  std::span<const uint8_t> body, double y_bottom, double y_top, double strain) {
+  const double ymid = 0.5 * (y_bottom + y_top);
+  return std::sqrt(tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, pos.size(), 1024), 0.0,
+      [&](const tbb::blocked_range<std::size_t>& r, double m) {
+        for (std::size_t k = r.begin(); k < r.end(); ++k) {
+          Vec3 d = box.min_image(pos[k] - ref[k]);
+          d.x -= strain * (ref[k].y - ymid);
+          m = std::max(m, norm2(box.min_image(d)));
+        }
+        return m;
+      },
+      [](double a, double b) { return std::max(a, b); }));
+}
+
 }  // namespace densus

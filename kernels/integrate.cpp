@@ -15,9 +15,15 @@ void gather_forces(std::span<const uint32_t> pair_i, const PairIndex& index,
     for (uint32_t e = index.offsets[k]; e < index.offsets[k + 1]; ++e) {
       const uint32_t p = index.entries[e];
       if (pair_i[p] == k) {
-        for (const auto& term : terms) { f += term.force[p]; t += term.torque_i[p]; }
+        for (const auto& term : terms) {
+          f += term.force[p];
+          if (!term.torque_i.empty()) t += term.torque_i[p];
+        }
       } else {
-        for (const auto& term : terms) { f -= term.force[p]; t += term.torque_j[p]; }
+        for (const auto& term : terms) {
+          f -= term.force[p];
+          if (!term.torque_j.empty()) t += term.torque_j[p];
+        }
       }
     }
     force[k] = f;

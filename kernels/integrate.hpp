@@ -7,7 +7,7 @@
 
 namespace densus {
 
-// One enabled pair term: force on i, torques on i and j (per pair).
+// One enabled pair term: force on i, torques on i and j (per pair; empty spans: no torque).
 struct PairForceTerm {
   std::span<const Vec3> force, torque_i, torque_j;
 };

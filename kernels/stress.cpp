@@ -47,4 +47,15 @@ double solid_volume(std::span<const double> radius) {
   return v;
 }
 
+double solid_volume_in_slab(std::span<const Vec3> pos, std::span<const double> radius, double y0, double y1) {
+  double v = 0;
+  for (std::size_t k = 0; k < pos.size(); ++k) {
+    const double r = radius[k], lo = std::max(y0 - pos[k].y, -r), hi = std::min(y1 - pos[k].y, r);
+    if (hi <= lo) continue;
+    // integral of pi (r^2 - u^2) du from lo to hi
+    v += M_PI * (r * r * (hi - lo) - (hi * hi * hi - lo * lo * lo) / 3);
+  }
+  return v;
+}
+
 }  // namespace densus

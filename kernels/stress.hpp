@@ -37,5 +37,8 @@ Mat3 inertial_virial(std::span<const Vec3> pos, std::span<const Vec3> vel, std::
                      std::span<const uint8_t> body, const Plate plates[2]);
 
 double solid_volume(std::span<const double> radius);
+// Solid volume inside the slab y0 <= y <= y1 (exact sphere-slab intersections), for the bulk
+// solid fraction away from the plates' layering.
+double solid_volume_in_slab(std::span<const Vec3> pos, std::span<const double> radius, double y0, double y1);
 
 }  // namespace densus

@@ -48,3 +48,17 @@ TEST(Rotation, RodriguesAndMinimalRotation) {
   const Vec3 z = rotate_a_to_b(Vec3{0, 0, 1}, a, b);  // the common normal does not move
   EXPECT_NEAR(z.z, 1.0, 1e-14);
 }
+
+#include "kernels/stress.hpp"
+
+TEST(Stress, SlabVolumeOfSpheres) {
+  const std::vector<Vec3> pos{{0, 0.5, 0}, {0, 2.0, 0}};
+  const std::vector<double> r{0.3, 0.2};
+  // whole spheres inside
+  EXPECT_NEAR(solid_volume_in_slab(pos, r, 0, 3), solid_volume(r), 1e-14);
+  // the slab through the first centre keeps half of it; the second is outside
+  EXPECT_NEAR(solid_volume_in_slab(pos, r, 0.5, 1.5), 0.5 * 4.0 / 3.0 * M_PI * 0.027, 1e-14);
+  // a cap of height c: pi c^2 (3r - c)/3
+  const double c = 0.1;
+  EXPECT_NEAR(solid_volume_in_slab(pos, r, 0.8 - c, 1.0), M_PI * c * c * (3 * 0.3 - c) / 3, 1e-14);
+}

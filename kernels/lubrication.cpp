@@ -1,0 +1,136 @@
+#include "kernels/lubrication.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <tbb/parallel_for.h>
+
+namespace densus {
+
+double regularised_gap(const LubricationParams& par, double h, double a) {
+  const double eps = par.roughness * a;
+  return par.shift ? std::max(h, 0.0) + eps : std::max(h, eps);
+}
+
+LubCoefficients lubrication_coefficients(const LubricationParams& par, double h, double a) {
+  const double eta = par.viscosity;
+  const double hr = regularised_gap(par, h, a);
+  const double lg = std::max(std::log(a / hr), 0.0);  // clipped at h = a
+  LubCoefficients c;
+  if (par.normal) c.nu_n = 1.5 * M_PI * eta * a * a / hr;
+  if (par.shear) c.nu_s = 0.5 * M_PI * eta * (-2 * a + (2 * a + hr) * std::log((2 * a + hr) / hr));
+  if (par.rolling) c.nu_r = M_PI * eta * a * a * a * (par.rolling_prefactor + 0.126 * hr / a) * lg;
+  if (par.twisting) c.nu_t = M_PI * eta * a * a * a * (hr / a) * lg;
+  return c;
+}
+
+namespace {
+bool active(const LubricationParams& par, const LubPairSpans& p, std::size_t k, std::span<const uint8_t> body,
+            uint32_t a, uint32_t b) {
+  if (!p.edge[k]) return false;
+  return !(body[a] != uint8_t(Body::free) && body[a] == body[b]);  // same rigid plate layer
+}
+}  // namespace
+
+void lubrication_coefficients_pass(const Box& box, const LubricationParams& par, std::span<const Vec3> pos,
+                                   std::span<const double> radius, std::span<const uint8_t> body,
+                                   const LubPairSpans& p) {
+  tbb::parallel_for(std::size_t(0), p.i.size(), [&](std::size_t k) {
+    const uint32_t a = p.i[k], b = p.j[k];
+    double* c = &p.coef[4 * k];
+    double* r = &p.rate[3 * k];
+    const double ra = radius[a], rb = radius[b], am = 0.5 * (ra + rb);
+    const double h = norm(box.min_image(pos[b] - pos[a])) - ra - rb;
+    const bool on = active(par, p, k, body, a, b) && (par.cutoff < 0 || h < par.cutoff * am);
+    if (!on) {
+      c[0] = c[1] = c[2] = c[3] = 0;
+      r[0] = r[1] = r[2] = 0;
+      return;
+    }
+    const LubCoefficients lc = lubrication_coefficients(par, h, am);
+    c[0] = lc.nu_n; c[1] = lc.nu_s; c[2] = lc.nu_r; c[3] = lc.nu_t;
+    const double ba = ra + 0.5 * h, bb = rb + 0.5 * h;
+    r[0] = lc.nu_s + (par.viscoelastic ? 0.0 : lc.nu_n);
+    r[1] = ba * ba * lc.nu_s + lc.nu_r + lc.nu_t;
+    r[2] = bb * bb * lc.nu_s + lc.nu_r + lc.nu_t;
+  });
+}
+
+void lubrication_rates(std::span<const uint32_t> pair_i, const PairIndex& index, std::span<const double> rate,
+                       std::span<const double> mass, std::span<const double> inertia, std::span<double> D) {
+  tbb::parallel_for(std::size_t(0), D.size(), [&](std::size_t k) {
+    double ct = 0, cr = 0;
+    for (uint32_t e = index.offsets[k]; e < index.offsets[k + 1]; ++e) {
+      const uint32_t q = index.entries[e];
+      ct += rate[3 * q];
+      cr += rate[3 * q + (pair_i[q] == k ? 1 : 2)];
+    }
+    D[k] = std::max(ct / mass[k], cr / inertia[k]);
+  });
+}
+
+void lubrication_forces(const Box& box, const LubricationParams& par, std::span<const Vec3> pos,
+                        std::span<const Vec3> vel, std::span<const Vec3> omega, std::span<const double> radius,
+                        std::span<const uint8_t> body, std::span<const double> D, const LubPairSpans& p) {
+  tbb::parallel_for(std::size_t(0), p.i.size(), [&](std::size_t k) {
+    const uint32_t a = p.i[k], b = p.j[k];
+    const double* c = &p.coef[4 * k];
+    if (c[0] == 0 && c[1] == 0 && c[2] == 0 && c[3] == 0) {
+      p.fn_state[k] = 0;
+      p.f_normal[k] = p.f_shear[k] = p.torque_i[k] = p.torque_j[k] = {};
+      return;
+    }
+    const double ra = radius[a], rb = radius[b], am = 0.5 * (ra + rb);
+    const Vec3 l = box.min_image(pos[b] - pos[a]);
+    const double d = norm(l);
+    const Vec3 n = l / d;
+    const double h = d - ra - rb;
+    const Vec3 dv = vel[b] - vel[a];
+    const double implicit = 1.0 / (1.0 + par.dt * std::max(D[a], D[b]));
+
+    // Normal: approach speed v_app > 0 when closing; the force on i is -F n (repulsive while closing).
+    Vec3 fnv;
+    if (par.normal) {
+      const double v_app = -dot(dv, n);
+      double F;
+      if (par.viscoelastic) {
+        const double kn = par.kn_over_r * 2 * ra * rb / (ra + rb);
+        // Film thickness = geometric gap plus the elastic deflection F/k_n of the previous step.
+        const double nu = lubrication_coefficients(par, h + p.fn_state[k] / kn, am).nu_n;
+        const double F_inf = nu * v_app;
+        F = F_inf + (p.fn_state[k] - F_inf) * std::exp(-kn * par.dt / nu);
+      } else {
+        F = c[0] * v_app * implicit;
+      }
+      p.fn_state[k] = F;
+      fnv = n * (-F);
+    }
+    p.f_normal[k] = fnv;
+
+    Vec3 fs, ti, tj;
+    if (par.shear) {
+      const Vec3 wn = cross(n, dv) / d;
+      const Vec3 vt = cross(n, (omega[a] - wn) * ra + (omega[b] - wn) * rb);
+      fs = vt * (c[1] * implicit);
+      const Vec3 nfs = cross(n, fs);
+      ti = nfs * (ra + 0.5 * h);
+      tj = nfs * (rb + 0.5 * h);
+    }
+    p.f_shear[k] = fs;
+    const Vec3 dw = omega[a] - omega[b];
+    const double dwn = dot(dw, n);
+    if (par.rolling) {
+      const Vec3 cr = (dw - n * dwn) * (-c[2] * implicit);
+      ti += cr;
+      tj -= cr;
+    }
+    if (par.twisting) {
+      const Vec3 ct = n * (-c[3] * dwn * implicit);
+      ti += ct;
+      tj -= ct;
+    }
+    p.torque_i[k] = ti;
+    p.torque_j[k] = tj;
+  });
+}
+
+}  // namespace densus

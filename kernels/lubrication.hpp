@@ -1,0 +1,70 @@
+// Pair lubrication (model.md section 3; paper eqs. 5-13), one evaluator per term, all frame invariant.
+// Conventions: n from i to j, every vector on i, j gets the opposite force.
+//   omega_n = n x (v_j - v_i) / (a_i + a_j + h)                   (frame rotation of the pair)
+//   v_t     = n x ( a_i (w_i - omega_n) + a_j (w_j - omega_n) )   (objective tangential velocity)
+// Normal  (Frankel & Acrivos 1967): F_n = nu_n(h) v_n, nu_n = 3/2 pi eta a^2 / h, integrated as a Maxwell
+//         element in series with the contact stiffness (eqs. 12-13): dF/dt = k_n (v_app - F / nu_n(h_film)),
+//         updated exactly over a step (exponential), so it is stable for any nu_n; h_film = h + F / k_n.
+// Shear   (Frankel & Acrivos): F_s = nu_s(h) v_t, nu_s = pi eta / 2 [ -2a + (2a + h) ln((2a + h)/h) ].
+// Rolling (Jeffrey & Onishi 1984): C_r = -nu_r (I - n n)(w_i - w_j), nu_r = pi eta a^3 (c_r + 63/500 h/a) ln(a/h).
+// Twist   (Jeffrey & Onishi): C_t = -nu_t ((w_i - w_j).n) n, nu_t = pi eta a^3 (h/a) ln(a/h). The paper prints
+//         pi eta a^2 (h/a) ln(a/h), which is a force coefficient, not a torque one (dimension check); the
+//         Jeffrey & Onishi term scales as pi eta a^3.
+// Torques on i: (a_i + h/2) n x F_s + C_r + C_t; on j: (a_j + h/2) n x F_s - C_r - C_t.
+// Regularisation [choice]: every coefficient is evaluated at h_reg = max(h, eps) (eps the roughness, where
+// the contact spring takes over), so the forces stay finite for any h, overlap included, and the laws are
+// exact wherever the surfaces are apart. The ln(a/h) terms are clipped at h = a (they would change sign and
+// inject energy beyond it). "shift" evaluates at max(h, 0) + eps instead (the authors' code).
+// Stiff viscous terms: the shear, rolling and twisting forces (and the normal one without the Maxwell
+// element) are scaled by 1 / (1 + dt D), D the largest viscous rate (sum of the pair coefficients over the
+// particle's mass or moment of inertia) of the two particles: a diagonally implicit (backward Euler) limit
+// that is exact to first order when dt D << 1 and keeps the explicit scheme stable for any viscosity,
+// without breaking action-reaction or dissipativity. The run reports max dt D so accuracy can be judged.
+#pragma once
+#include <span>
+
+#include "ecs/world.hpp"
+
+namespace densus {
+
+struct LubricationParams {
+  double viscosity = 0;
+  bool normal = true, shear = true, rolling = true, twisting = true;
+  bool viscoelastic = true;
+  bool shift = false;         // regularisation: false "max", true "shift"
+  double roughness = 0.035;   // eps / a
+  double rolling_prefactor = 0.15;
+  double kn_over_r = 5e5;
+  double cutoff = -1;         // >= 0: only pairs with h < cutoff * a (pairs = "cutoff")
+  double dt = 1e-4;
+};
+
+// The four coefficients at gap h for mean radius a, regularised as above.
+struct LubCoefficients {
+  double nu_n = 0, nu_s = 0, nu_r = 0, nu_t = 0;
+};
+double regularised_gap(const LubricationParams& par, double h, double a);
+LubCoefficients lubrication_coefficients(const LubricationParams& par, double h, double a);
+
+struct LubPairSpans {
+  std::span<const uint32_t> i, j;
+  std::span<const uint8_t> edge;  // 1: the pair is lubricated (triangulation edge or inside the cut-off)
+  std::span<double> fn_state;     // Maxwell normal force (>0 repulsive), carried across steps and rebuilds
+  std::span<Vec3> f_normal, f_shear, torque_i, torque_j;
+  std::span<double> coef;         // 4 per pair: nu_n, nu_s, nu_r, nu_t of this step
+  std::span<double> rate;         // 3 per pair: translational, rotational (i), rotational (j) damping coefficients
+};
+
+// Pass 1 (pairs): coefficients and the pair's damping contributions.
+void lubrication_coefficients_pass(const Box& box, const LubricationParams& par, std::span<const Vec3> pos,
+                                   std::span<const double> radius, std::span<const uint8_t> body,
+                                   const LubPairSpans& p);
+// Pass 2 (particles): largest viscous rate D_k = max(sum c_t / m_k, sum c_r / I_k) through the CSR index.
+void lubrication_rates(std::span<const uint32_t> pair_i, const PairIndex& index, std::span<const double> rate,
+                       std::span<const double> mass, std::span<const double> inertia, std::span<double> D);
+// Pass 3 (pairs): forces and torques.
+void lubrication_forces(const Box& box, const LubricationParams& par, std::span<const Vec3> pos,
+                        std::span<const Vec3> vel, std::span<const Vec3> omega, std::span<const double> radius,
+                        std::span<const uint8_t> body, std::span<const double> D, const LubPairSpans& p);
+
+}  // namespace densus
