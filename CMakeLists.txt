@@ -62,6 +62,7 @@ if(DENSUS_TESTS)
     tests/test_scene.cpp
     tests/test_io.cpp
     tests/test_determinism.cpp
+    tests/test_lubrication.cpp
   )
   target_link_libraries(densus_tests PRIVATE densus_core GTest::gtest_main)
   target_compile_definitions(densus_tests PRIVATE DENSUS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"

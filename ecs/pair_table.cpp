@@ -21,7 +21,7 @@ void Pairs::resize(std::size_t n) {
   f_contact.resize(n); t_contact_i.resize(n); t_contact_j.resize(n); contact.resize(n);
   if (lubricated) {
     edge.resize(n); lub_fn.resize(n); f_lub_normal.resize(n); f_lub_shear.resize(n); t_lub_i.resize(n);
-    t_lub_j.resize(n); lub_coef.resize(4 * n); lub_rate.resize(3 * n);
+    t_lub_j.resize(n); lub_coef.resize(4 * n); lub_rate.resize(n);
   }
 }
 

@@ -221,13 +221,12 @@ void Simulation::derive_from_particles() {
     double rmax = 0;
     for (double r : p.radius) rmax = std::max(rmax, r);
     long which = 0;
+    const double mmax = 4.0 / 3.0 * M_PI * rho * rmax * rmax * rmax, Imax = 0.4 * mmax * rmax * rmax;
     for (std::size_t k = 0; k < p.size(); ++k) {
       const double am = 0.5 * (p.radius[k] + rmax), eps = set_.contact.roughness * am;
       const LubCoefficients c = lubrication_coefficients(set_.lub, eps, am);
-      const double b = p.radius[k] + 0.5 * eps;
-      const double rt = (c.nu_s + (set_.lub.viscoelastic ? 0 : c.nu_n)) / p.mass[k];
-      const double rr = (b * b * c.nu_s + c.nu_r + c.nu_t) / p.inertia[k];
-      const double d = 1 / std::max({rt, rr, 1e-300});
+      const double d = 1 / std::max(1e-300, pair_viscous_rate(set_.lub, c, p.mass[k], p.inertia[k], p.radius[k] + 0.5 * eps,
+                                                               mmax, Imax, rmax + 0.5 * eps));
       if (d < set_.dt_lub) { set_.dt_lub = d; which = long(k); }
     }
     if (!s.has("time.dt") && set_.lub_step_factor * set_.dt_lub < s.real("time.step_factor") * dt_crit) {
@@ -337,9 +336,11 @@ void Simulation::build_schedule() {
       Pairs& q = w_.pairs;
       const LubPairSpans spans{q.i, q.j, q.edge, q.lub_fn, q.f_lub_normal, q.f_lub_shear, q.t_lub_i, q.t_lub_j,
                                q.lub_coef, q.lub_rate};
-      lubrication_coefficients_pass(w_.box, set_.lub, w_.p.pos, w_.p.radius, w_.p.body, spans);
-      lubrication_rates(q.i, w_.index, q.lub_rate, w_.p.mass, w_.p.inertia, w_.lub_D);
-      lubrication_forces(w_.box, set_.lub, w_.p.pos, w_.p.vel, w_.p.omega, w_.p.radius, w_.p.body, w_.lub_D, spans);
+      LubricationParams lp = set_.lub;
+      lp.dt = w_.dt;
+      lubrication_coefficients_pass(w_.box, lp, w_.p.pos, w_.p.radius, w_.p.mass, w_.p.inertia, w_.p.body, spans);
+      lubrication_rates(w_.index, q.lub_rate, w_.lub_D);
+      lubrication_forces(w_.box, lp, w_.p.pos, w_.p.vel, w_.p.omega, w_.p.radius, w_.p.body, w_.lub_D, spans);
     });
   }
   sched_.add("gather", [this] {

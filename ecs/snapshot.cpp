@@ -220,7 +220,7 @@ RestartData load_restart(const std::string& path, World& w) {
     q.edge = read_ints<uint8_t>(r.id(), "pair_edge");
     q.lub_fn = h5::read_double(r.id(), "pair_lub_fn");
     q.f_lub_normal.assign(m, {}); q.f_lub_shear.assign(m, {}); q.t_lub_i.assign(m, {}); q.t_lub_j.assign(m, {});
-    q.lub_coef.assign(4 * m, 0); q.lub_rate.assign(3 * m, 0);
+    q.lub_coef.assign(4 * m, 0); q.lub_rate.assign(m, 0);
   }
   for (int k = 0; k < 2; ++k) {
     const std::string s = std::to_string(k);

@@ -54,7 +54,7 @@ struct Pairs {
   std::vector<double> lub_fn;     // Maxwell normal force state (>0 repulsive)
   std::vector<Vec3> f_lub_normal, f_lub_shear, t_lub_i, t_lub_j;
   std::vector<double> lub_coef;   // 4 per pair
-  std::vector<double> lub_rate;   // 3 per pair
+  std::vector<double> lub_rate;   // 1 per pair: largest viscous rate lambda_p
   bool lubricated = false;
   std::size_t size() const { return i.size(); }
   void resize(std::size_t n);

@@ -31,40 +31,39 @@ bool active(const LubricationParams& par, const LubPairSpans& p, std::size_t k, 
 }
 }  // namespace
 
+double pair_viscous_rate(const LubricationParams& par, const LubCoefficients& c, double mi, double Ii, double bi,
+                         double mj, double Ij, double bj) {
+  return c.nu_s * (1 / mi + bi * bi / Ii + 1 / mj + bj * bj / Ij) + (c.nu_r + c.nu_t) * (1 / Ii + 1 / Ij) +
+         (par.viscoelastic ? 0.0 : c.nu_n * (1 / mi + 1 / mj));
+}
+
 void lubrication_coefficients_pass(const Box& box, const LubricationParams& par, std::span<const Vec3> pos,
-                                   std::span<const double> radius, std::span<const uint8_t> body,
+                                   std::span<const double> radius, std::span<const double> mass,
+                                   std::span<const double> inertia, std::span<const uint8_t> body,
                                    const LubPairSpans& p) {
   tbb::parallel_for(std::size_t(0), p.i.size(), [&](std::size_t k) {
     const uint32_t a = p.i[k], b = p.j[k];
     double* c = &p.coef[4 * k];
-    double* r = &p.rate[3 * k];
+    double& r = p.rate[k];
     const double ra = radius[a], rb = radius[b], am = 0.5 * (ra + rb);
     const double h = norm(box.min_image(pos[b] - pos[a])) - ra - rb;
     const bool on = active(par, p, k, body, a, b) && (par.cutoff < 0 || h < par.cutoff * am);
     if (!on) {
       c[0] = c[1] = c[2] = c[3] = 0;
-      r[0] = r[1] = r[2] = 0;
+      r = 0;
       return;
     }
     const LubCoefficients lc = lubrication_coefficients(par, h, am);
     c[0] = lc.nu_n; c[1] = lc.nu_s; c[2] = lc.nu_r; c[3] = lc.nu_t;
-    const double ba = ra + 0.5 * h, bb = rb + 0.5 * h;
-    r[0] = lc.nu_s + (par.viscoelastic ? 0.0 : lc.nu_n);
-    r[1] = ba * ba * lc.nu_s + lc.nu_r + lc.nu_t;
-    r[2] = bb * bb * lc.nu_s + lc.nu_r + lc.nu_t;
+    r = pair_viscous_rate(par, lc, mass[a], inertia[a], ra + 0.5 * h, mass[b], inertia[b], rb + 0.5 * h);
   });
 }
 
-void lubrication_rates(std::span<const uint32_t> pair_i, const PairIndex& index, std::span<const double> rate,
-                       std::span<const double> mass, std::span<const double> inertia, std::span<double> D) {
-  tbb::parallel_for(std::size_t(0), D.size(), [&](std::size_t k) {
-    double ct = 0, cr = 0;
-    for (uint32_t e = index.offsets[k]; e < index.offsets[k + 1]; ++e) {
-      const uint32_t q = index.entries[e];
-      ct += rate[3 * q];
-      cr += rate[3 * q + (pair_i[q] == k ? 1 : 2)];
-    }
-    D[k] = std::max(ct / mass[k], cr / inertia[k]);
+void lubrication_rates(const PairIndex& index, std::span<const double> rate, std::span<double> S) {
+  tbb::parallel_for(std::size_t(0), S.size(), [&](std::size_t k) {
+    double s = 0;
+    for (uint32_t e = index.offsets[k]; e < index.offsets[k + 1]; ++e) s += rate[index.entries[e]];
+    S[k] = s;
   });
 }
 

@@ -16,10 +16,13 @@
 // exact wherever the surfaces are apart. The ln(a/h) terms are clipped at h = a (they would change sign and
 // inject energy beyond it). "shift" evaluates at max(h, 0) + eps instead (the authors' code).
 // Stiff viscous terms: the shear, rolling and twisting forces (and the normal one without the Maxwell
-// element) are scaled by 1 / (1 + dt D), D the largest viscous rate (sum of the pair coefficients over the
-// particle's mass or moment of inertia) of the two particles: a diagonally implicit (backward Euler) limit
-// that is exact to first order when dt D << 1 and keeps the explicit scheme stable for any viscosity,
-// without breaking action-reaction or dissipativity. The run reports max dt D so accuracy can be judged.
+// element) are scaled by 1 / (1 + dt max(S_i, S_j)). lambda_p is the largest rate of pair p's viscous
+// terms in mass-weighted velocities (shear: nu_s (1/m_i + b_i^2/I_i + 1/m_j + b_j^2/I_j), rolling and
+// twisting: nu (1/I_i + 1/I_j), viscous normal: nu_n (1/m_i + 1/m_j)), and S_k = sum of lambda_p over
+// k's pairs bounds the largest rate of the whole viscous system on k (x'Ax <= sum_k |x_k|^2 S_k). With
+// the factor, dt lambda_max < 1 for any viscosity and gap: the explicit step stays stable; the forces
+// keep action-reaction, frame invariance and dissipativity, and are exact to O(dt S) when dt S << 1.
+// The run reports the max and mean of dt S so the accuracy can be judged (lubrication.step_factor).
 #pragma once
 #include <span>
 
@@ -52,16 +55,20 @@ struct LubPairSpans {
   std::span<double> fn_state;     // Maxwell normal force (>0 repulsive), carried across steps and rebuilds
   std::span<Vec3> f_normal, f_shear, torque_i, torque_j;
   std::span<double> coef;         // 4 per pair: nu_n, nu_s, nu_r, nu_t of this step
-  std::span<double> rate;         // 3 per pair: translational, rotational (i), rotational (j) damping coefficients
+  std::span<double> rate;         // 1 per pair: lambda_p, the largest rate of its viscous terms
 };
+
+// lambda_p of one pair (see above), from its coefficients and the two spheres' inertia.
+double pair_viscous_rate(const LubricationParams& par, const LubCoefficients& c, double mi, double Ii, double bi,
+                         double mj, double Ij, double bj);
 
 // Pass 1 (pairs): coefficients and the pair's damping contributions.
 void lubrication_coefficients_pass(const Box& box, const LubricationParams& par, std::span<const Vec3> pos,
-                                   std::span<const double> radius, std::span<const uint8_t> body,
+                                   std::span<const double> radius, std::span<const double> mass,
+                                   std::span<const double> inertia, std::span<const uint8_t> body,
                                    const LubPairSpans& p);
-// Pass 2 (particles): largest viscous rate D_k = max(sum c_t / m_k, sum c_r / I_k) through the CSR index.
-void lubrication_rates(std::span<const uint32_t> pair_i, const PairIndex& index, std::span<const double> rate,
-                       std::span<const double> mass, std::span<const double> inertia, std::span<double> D);
+// Pass 2 (particles): S_k = sum of lambda_p over k's pairs, through the CSR index.
+void lubrication_rates(const PairIndex& index, std::span<const double> rate, std::span<double> S);
 // Pass 3 (pairs): forces and torques.
 void lubrication_forces(const Box& box, const LubricationParams& par, std::span<const Vec3> pos,
                         std::span<const Vec3> vel, std::span<const Vec3> omega, std::span<const double> radius,

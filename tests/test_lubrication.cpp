@@ -1,0 +1,328 @@
+// Lubrication against closed forms and invariants (model.md section 3).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "ecs/scene.hpp"
+#include "ecs/simulation.hpp"
+#include "kernels/lubrication.hpp"
+#include "kernels/packing.hpp"
+
+using namespace densus;
+
+namespace {
+
+// A few spheres with all pairs lubricated, run through the three passes of the lubrication system.
+struct Cluster {
+  Box box{10, 10};
+  std::vector<Vec3> pos, vel, omega;
+  std::vector<double> radius, mass, inertia;
+  std::vector<uint8_t> body;
+  Pairs pairs;
+  PairIndex index;
+  std::vector<double> D;
+
+  void add(Vec3 p, double r, Vec3 v = {}, Vec3 w = {}) {
+    pos.push_back(p); vel.push_back(v); omega.push_back(w); radius.push_back(r);
+    mass.push_back(4.0 / 3.0 * M_PI * 2500 * r * r * r); inertia.push_back(0.4 * mass.back() * r * r);
+    body.push_back(0);
+  }
+  void all_pairs() {
+    pairs.lubricated = true;
+    std::vector<uint32_t> i, j;
+    for (uint32_t a = 0; a < pos.size(); ++a)
+      for (uint32_t b = a + 1; b < pos.size(); ++b) { i.push_back(a); j.push_back(b); }
+    rebuild_pairs(pairs, std::move(i), std::move(j));
+    std::fill(pairs.edge.begin(), pairs.edge.end(), 1);
+    index.build(pairs.i, pairs.j, pos.size());
+    D.assign(pos.size(), 0);
+  }
+  void forces(const LubricationParams& par) {
+    const LubPairSpans s{pairs.i, pairs.j, pairs.edge, pairs.lub_fn, pairs.f_lub_normal, pairs.f_lub_shear,
+                         pairs.t_lub_i, pairs.t_lub_j, pairs.lub_coef, pairs.lub_rate};
+    lubrication_coefficients_pass(box, par, pos, radius, mass, inertia, body, s);
+    lubrication_rates(index, pairs.lub_rate, D);
+    lubrication_forces(box, par, pos, vel, omega, radius, body, D, s);
+  }
+  // Net force and torque on each sphere.
+  void totals(std::vector<Vec3>& F, std::vector<Vec3>& T) const {
+    F.assign(pos.size(), {});
+    T.assign(pos.size(), {});
+    for (std::size_t q = 0; q < pairs.size(); ++q) {
+      const Vec3 f = pairs.f_lub_normal[q] + pairs.f_lub_shear[q];
+      F[pairs.i[q]] += f; F[pairs.j[q]] -= f;
+      T[pairs.i[q]] += pairs.t_lub_i[q]; T[pairs.j[q]] += pairs.t_lub_j[q];
+    }
+  }
+};
+
+LubricationParams viscous(double eta) {
+  LubricationParams p;
+  p.viscosity = eta;
+  p.viscoelastic = false;  // instantaneous: F = nu v exactly
+  p.dt = 1e-12;            // no implicit limiting
+  return p;
+}
+
+Vec3 random_vec(SplitMix64& g, double s) { return Vec3{g.uniform() - 0.5, g.uniform() - 0.5, g.uniform() - 0.5} * (2 * s); }
+
+}  // namespace
+
+TEST(Lubrication, CoefficientsMatchTheirFormulas) {
+  LubricationParams p;
+  p.viscosity = 3.7;
+  const double a = 0.021, eta = 3.7;
+  for (double h : {0.001 * a, 0.05 * a, 0.3 * a, 0.9 * a, 2.0 * a}) {
+    const LubCoefficients c = lubrication_coefficients(p, h, a);
+    const double hr = std::max(h, p.roughness * a);  // "max" regularisation
+    const double lg = hr < a ? std::log(a / hr) : 0.0;
+    EXPECT_NEAR(c.nu_n, 1.5 * M_PI * eta * a * a / hr, 1e-13 * c.nu_n);
+    const double fa = M_PI * eta / 2 * (-2 * a + (2 * a + hr) * std::log((2 * a + hr) / hr));
+    EXPECT_NEAR(c.nu_s, fa, 1e-12 * fa);
+    EXPECT_NEAR(c.nu_r, M_PI * eta * a * a * a * (3.0 / 20 * lg + 63.0 / 500 * hr / a * lg), 1e-12 * M_PI * eta * a * a * a);
+    EXPECT_NEAR(c.nu_t, M_PI * eta * a * a * a * (hr / a) * lg, 1e-12 * M_PI * eta * a * a * a);
+    EXPECT_GT(c.nu_s, 0);
+    EXPECT_GE(c.nu_r, 0);
+    EXPECT_GE(c.nu_t, 0);
+  }
+  // Below eps and in overlap the coefficients are those at eps (finite); "shift" uses max(h,0) + eps.
+  const LubCoefficients at_eps = lubrication_coefficients(p, p.roughness * a, a);
+  EXPECT_EQ(lubrication_coefficients(p, -0.5 * a, a).nu_n, at_eps.nu_n);
+  p.shift = true;
+  EXPECT_NEAR(lubrication_coefficients(p, 0.1 * a, a).nu_n, 1.5 * M_PI * eta * a * a / (0.1 * a + p.roughness * a), 1e-9);
+  EXPECT_NEAR(lubrication_coefficients(p, -0.1 * a, a).nu_n, 1.5 * M_PI * eta * a / p.roughness, 1e-9);
+  // The paper's printed rolling prefactor 3/2 is a scene option.
+  p.shift = false;
+  p.rolling_prefactor = 1.5;
+  EXPECT_NEAR(lubrication_coefficients(p, 0.1 * a, a).nu_r, M_PI * eta * a * a * a * (1.5 + 0.0126) * std::log(10.0), 1e-12);
+}
+
+TEST(Lubrication, FrameInvariantUnderRigidMotion) {
+  SplitMix64 g(3);
+  for (int trial = 0; trial < 200; ++trial) {
+    Cluster c;
+    const double ra = 0.015 + 0.02 * g.uniform(), rb = 0.015 + 0.02 * g.uniform();
+    const Vec3 n = random_vec(g, 1.0);
+    const Vec3 xa{5, 5, 5}, xb = xa + n / norm(n) * (ra + rb + 0.3 * ra * g.uniform());
+    const Vec3 U = random_vec(g, 2.0), W = random_vec(g, 20.0);
+    c.add(xa, ra, U + cross(W, xa), W);
+    c.add(xb, rb, U + cross(W, xb), W);
+    c.all_pairs();
+    LubricationParams p = viscous(50);
+    c.forces(p);
+    const double scale = lubrication_coefficients(p, 0.01 * ra, ra).nu_n * norm(U);
+    EXPECT_LT(norm(c.pairs.f_lub_normal[0]), 1e-12 * scale);
+    EXPECT_LT(norm(c.pairs.f_lub_shear[0]), 1e-12 * scale);
+    EXPECT_LT(norm(c.pairs.t_lub_i[0]), 1e-12 * scale * ra);
+    EXPECT_LT(norm(c.pairs.t_lub_j[0]), 1e-12 * scale * ra);
+  }
+}
+
+TEST(Lubrication, DissipativeForAnyMotionAndGap) {
+  SplitMix64 g(4);
+  for (int trial = 0; trial < 2000; ++trial) {
+    Cluster c;
+    const double ra = 0.015 + 0.02 * g.uniform(), rb = 0.015 + 0.02 * g.uniform();
+    const Vec3 n = random_vec(g, 1.0);
+    // gaps from overlap (after a violent step) to far beyond a
+    const double h = (-0.2 + 3.0 * g.uniform() * g.uniform()) * ra;
+    c.add({5, 5, 5}, ra, random_vec(g, 1.0), random_vec(g, 50.0));
+    c.add(Vec3{5, 5, 5} + n / norm(n) * (ra + rb + h), rb, random_vec(g, 1.0), random_vec(g, 50.0));
+    c.all_pairs();
+    for (int term = 0; term < 5; ++term) {
+      LubricationParams p = viscous(10);
+      if (term < 4) {  // each term alone, then all together
+        p.normal = term == 0; p.shear = term == 1; p.rolling = term == 2; p.twisting = term == 3;
+      }
+      c.forces(p);
+      std::vector<Vec3> F, T;
+      c.totals(F, T);
+      double power = 0;
+      for (int k = 0; k < 2; ++k) power += dot(F[k], c.vel[k]) + dot(T[k], c.omega[k]);
+      const double size = norm(F[0]) * (norm(c.vel[0]) + norm(c.vel[1])) + (norm(T[0]) + norm(T[1])) * 100;
+      ASSERT_LE(power, 1e-12 * size) << "term " << term << " injects energy at h/a = " << h / ra;
+      ASSERT_TRUE(finite(F[0]) && finite(T[0]) && finite(T[1]));
+    }
+  }
+}
+
+TEST(Lubrication, ActionReactionAndAngularMomentum) {
+  SplitMix64 g(5);
+  Cluster c;
+  for (int k = 0; k < 6; ++k) c.add(Vec3{5, 5, 5} + random_vec(g, 0.05), 0.02 + 0.01 * g.uniform(), random_vec(g, 1), random_vec(g, 30));
+  c.all_pairs();
+  LubricationParams p;
+  p.viscosity = 20;
+  p.dt = 1e-5;
+  for (int step = 0; step < 3; ++step) c.forces(p);  // Maxwell state built up
+  std::vector<Vec3> F, T;
+  c.totals(F, T);
+  Vec3 P, L;
+  double scale = 0;
+  for (std::size_t k = 0; k < c.pos.size(); ++k) {
+    P += F[k];
+    L += cross(c.pos[k], F[k]) + T[k];
+    scale += norm(F[k]) * 5 + norm(T[k]);
+  }
+  EXPECT_LT(norm(P), 1e-13 * scale);
+  EXPECT_LT(norm(L), 1e-13 * scale);
+}
+
+namespace {
+// Two equal spheres pushed together by a constant force F: returns max |h/h_Reynolds - 1| until h = h0/5.
+double squeeze_error(double kn_over_r) {
+  const double a = 0.025, eta = 1000, F = 1.0, h0 = 0.1 * a;
+  Cluster c;
+  c.add({5, 5, 5}, a);
+  c.add({5 + 2 * a + h0, 5, 5}, a);
+  c.all_pairs();
+  LubricationParams p;
+  p.viscosity = eta;
+  p.normal = true; p.shear = p.rolling = p.twisting = false;
+  p.kn_over_r = kn_over_r;
+  p.roughness = 1e-3;  // the film never reaches eps here
+  const double tau = 6 * M_PI * eta * (a / 2) * (a / 2) / F;  // Reynolds: h = h0 exp(-t / tau), R* = a/2
+  p.dt = tau * 2e-6;
+  double t = 0, worst = 0;
+  while (true) {
+    c.forces(p);
+    std::vector<Vec3> Fl, Tl;
+    c.totals(Fl, Tl);
+    c.vel[0] += (Fl[0] + Vec3{F, 0, 0}) * (p.dt / c.mass[0]);
+    c.vel[1] += (Fl[1] - Vec3{F, 0, 0}) * (p.dt / c.mass[1]);
+    c.pos[0] += c.vel[0] * p.dt;
+    c.pos[1] += c.vel[1] * p.dt;
+    t += p.dt;
+    const double h = c.pos[1].x - c.pos[0].x - 2 * a;
+    if (t > 0.05 * tau) worst = std::max(worst, std::abs(h / (h0 * std::exp(-t / tau)) - 1));  // after the start-up
+    if (h < 0.2 * h0) break;
+  }
+  return worst;
+}
+}  // namespace
+
+TEST(Lubrication, SqueezeFilmApproachesReynoldsAsStiffnessGrows) {
+  const double soft = squeeze_error(5e5), stiff = squeeze_error(5e7), rigid = squeeze_error(5e9);
+  EXPECT_GT(soft, stiff);
+  EXPECT_GT(stiff, rigid);
+  EXPECT_LT(rigid, 5e-3) << "rigid limit: the Reynolds solution within 0.5 %";
+}
+
+TEST(Lubrication, MaxwellElementMatchesItsOde) {
+  // Prescribed approach at constant speed: dF/dt = k (v - F / nu(h + F/k)). Reference: RK4 with a tiny step.
+  const double a = 0.02, eta = 5, v = 0.01, h0 = 0.2 * a, T = 0.6 * h0 / v;
+  LubricationParams p;
+  p.viscosity = eta;
+  p.shear = p.rolling = p.twisting = false;
+  const double k = p.kn_over_r * a;  // equal spheres: k_n = kn_over_r * a
+  auto rhs = [&](double t, double F) {
+    const double h = h0 - v * t;
+    return k * (v - F / lubrication_coefficients(p, h + F / k, a).nu_n);
+  };
+  double F = 0;
+  const int fine = 200000;
+  const double hf = T / fine;
+  for (int s = 0; s < fine; ++s) {
+    const double t = s * hf;
+    const double k1 = rhs(t, F), k2 = rhs(t + hf / 2, F + hf / 2 * k1), k3 = rhs(t + hf / 2, F + hf / 2 * k2),
+                 k4 = rhs(t + hf, F + hf * k3);
+    F += hf / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+  }
+  // The kernel at a DEM-sized step, the spheres moved along the prescribed gap.
+  Cluster c;
+  c.add({5, 5, 5}, a, {v / 2, 0, 0});
+  c.add({5 + 2 * a + h0, 5, 5}, a, {-v / 2, 0, 0});
+  c.all_pairs();
+  const int steps = 2000;
+  p.dt = T / steps;
+  for (int s = 1; s <= steps; ++s) {
+    // positions at the end of the step, velocities of the step (leapfrog order)
+    c.pos[0].x = 5 + v / 2 * s * p.dt;
+    c.pos[1].x = 5 + 2 * a + h0 - v / 2 * s * p.dt;
+    c.forces(p);
+  }
+  EXPECT_NEAR(c.pairs.lub_fn[0] / F, 1.0, 2e-3);
+  EXPECT_GT(F, 0);
+}
+
+TEST(Lubrication, PersistingPairsKeepTheirStateAcrossRebuild) {
+  SplitMix64 g(9);
+  Cluster c;
+  for (int k = 0; k < 8; ++k) c.add(Vec3{5, 5, 5} + random_vec(g, 0.06), 0.02, random_vec(g, 1), random_vec(g, 10));
+  c.all_pairs();
+  LubricationParams p;
+  p.viscosity = 30;
+  p.dt = 1e-5;
+  for (int s = 0; s < 5; ++s) c.forces(p);
+  const Pairs before = c.pairs;
+  // New candidate set: drop every third pair, keep the rest.
+  std::vector<uint32_t> ni, nj;
+  for (std::size_t q = 0; q < before.size(); ++q)
+    if (q % 3) { ni.push_back(before.i[q]); nj.push_back(before.j[q]); }
+  rebuild_pairs(c.pairs, std::move(ni), std::move(nj));
+  std::fill(c.pairs.edge.begin(), c.pairs.edge.end(), 1);
+  c.index.build(c.pairs.i, c.pairs.j, c.pos.size());
+  // One more step from the same state, with and without the rebuild: persisting pairs agree bit for bit.
+  Cluster ref = c;
+  ref.pairs = before;
+  ref.index.build(ref.pairs.i, ref.pairs.j, ref.pos.size());
+  ref.forces(p);
+  c.forces(p);
+  for (std::size_t q = 0, r = 0; q < c.pairs.size(); ++q) {
+    while (ref.pairs.i[r] != c.pairs.i[q] || ref.pairs.j[r] != c.pairs.j[q]) ++r;
+    ASSERT_EQ(c.pairs.lub_fn[q], ref.pairs.lub_fn[r]);
+    ASSERT_EQ(c.pairs.f_lub_normal[q], ref.pairs.f_lub_normal[r]);
+  }
+}
+
+TEST(Lubrication, StiffCaseStableAtTheDryTimeStep) {
+  // eta = 1e3 Pa s, small spheres caged by large ones at gaps near eps, stepped at the dry dt.
+  std::string rows;
+  const double rs = 0.015, rl = 0.035, eps = 0.035 * 0.5 * (rs + rl);
+  const Vec3 c{0.3, 0.3, 0.3};
+  const Vec3 dirs[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "[%.17g, %.17g, %.17g, %g, 0.3, -0.2, 0.1, 5, -3, 2]", c.x, c.y, c.z, rs);
+  rows += buf;
+  for (const auto& d : dirs) {
+    const Vec3 p = c + d * (rs + rl + 1.3 * eps);
+    std::snprintf(buf, sizeof buf, ", [%.17g, %.17g, %.17g, %g]", p.x, p.y, p.z, rl);
+    rows += buf;
+  }
+  const std::string text = "[particles]\ninline = [" + rows +
+                           "]\n[box]\nlength_x = 0.6\nheight = 0.6\n[prepare]\nenabled = false\n"
+                           "[shear]\nservo = false\nshear_rate = 0.0\nglue_gap = -1.0\n"
+                           "[fluid]\nviscosity = 1000.0\n[lubrication]\npairs = \"cutoff\"\ncutoff = 1.0\n"
+                           "[run]\nsteps = 1\n";
+  Scene scene = load_scene_text(text, "stiff.toml");
+  // The dry time step of these spheres: 0.2 of the contact limit.
+  Simulation dry(load_scene_text(text, "stiff.toml"), RunOptions{});
+  dry.setup_particles();
+  char dt[64];
+  std::snprintf(dt, sizeof dt, "time.dt=%.17g", 0.2 * dry.settings().dt_crit);
+  scene.set(dt);
+  Simulation sim(scene, RunOptions{});
+  sim.setup_particles();
+  sim.begin_shear();
+  World& w = sim.world();
+  auto ke = [&] {
+    double e = 0;
+    for (std::size_t k = 0; k < w.p.size(); ++k)
+      e += 0.5 * w.p.mass[k] * norm2(w.p.vel[k]) + 0.5 * w.p.inertia[k] * norm2(w.p.omega[k]);
+    return e;
+  };
+  const double e0 = ke();
+  double emax = 0;
+  for (int s = 0; s < 3000; ++s) {
+    sim.step();
+    emax = std::max(emax, ke());
+  }
+  EXPECT_LE(emax, e0) << "kinetic energy grew: the viscous update is unstable";
+  // Tangential and rotational motion is damped out; the normal films act as springs here (Maxwell
+  // relaxation time nu_n/k_n ~ 0.25 s against 0.9 s simulated), so part of the energy still oscillates.
+  EXPECT_LT(ke(), 0.05 * e0) << "the motion should be damped";
+  double dtd = 0;
+  for (double d : w.lub_D) dtd = std::max(dtd, d * w.dt);
+  EXPECT_GT(dtd, 2.0) << "the case must be beyond the explicit stability limit to test anything";
+}
