@@ -108,7 +108,8 @@ Settings derive_settings(const Scene& s) {
   t.initial_profile = s.flag("shear.initial_profile");
   t.plate_mass = s.real("shear.plate_mass");
   t.glue_gap = s.real("shear.glue_gap");
-  t.viscosity = s.real("fluid.viscosity");
+  t.viscosity = s.has("fluid.viscous_number") ? (s.real("fluid.viscous_number") > 0 ? 1.0 : 0.0)  // set later
+                                                : s.real("fluid.viscosity");
   if (s.has("run.steps")) t.steps = s.integer("run.steps");
   else t.strain = s.real("run.strain");
   t.average_from = s.real("run.average_from_strain");
@@ -203,6 +204,26 @@ void Simulation::derive_from_particles() {
     for (double r : p.radius) rs += r;
     set_.radius_mean = rs / double(p.size());
   }
+  // Shear rate from the scene (alternatives), with d = 2 * mean radius.
+  if (s.has("shear.shear_rate")) {
+    set_.shear_rate = s.real("shear.shear_rate");
+    set_.inertial_number = set_.normal_stress > 0
+                               ? set_.shear_rate * 2 * set_.radius_mean * std::sqrt(rho / set_.normal_stress)
+                               : 0;
+  } else {
+    set_.inertial_number = s.real("shear.inertial_number");
+    if (set_.inertial_number > 0 && !(set_.normal_stress > 0))
+      throw SceneError(s.at("shear.inertial_number") + "needs shear.normal_stress > 0");
+    set_.shear_rate =
+        set_.inertial_number > 0 ? set_.inertial_number / (2 * set_.radius_mean * std::sqrt(rho / set_.normal_stress)) : 0;
+  }
+  if (s.has("fluid.viscous_number")) {
+    if (!(set_.shear_rate > 0 && set_.normal_stress > 0))
+      throw SceneError(s.at("fluid.viscous_number") + "needs a shear rate and a normal stress > 0");
+    set_.viscosity = s.real("fluid.viscous_number") * set_.normal_stress / set_.shear_rate;
+    set_.lub.viscosity = set_.viscosity;
+  }
+  set_.Iv = set_.normal_stress > 0 ? set_.viscosity * set_.shear_rate / set_.normal_stress : 0;
   // Time step: the stiffest element is a sphere on a plate, k = kn_over_r * 2 a_k (model.md 4).
   double dt_crit = 1e300;
   long stiff = 0;
@@ -256,20 +277,6 @@ void Simulation::derive_from_particles() {
   // Confinement is dry (no lubrication) at the contact time step; the shear phase uses set_.dt.
   w_.dt = w_.phase == Phase::prepare && set_.prepare ? set_.dt_prepare : set_.dt;
 
-  // Shear rate from the scene (alternatives), with d = 2 * mean radius.
-  if (s.has("shear.shear_rate")) {
-    set_.shear_rate = s.real("shear.shear_rate");
-    set_.inertial_number = set_.normal_stress > 0
-                               ? set_.shear_rate * 2 * set_.radius_mean * std::sqrt(rho / set_.normal_stress)
-                               : 0;
-  } else {
-    set_.inertial_number = s.real("shear.inertial_number");
-    if (set_.inertial_number > 0 && !(set_.normal_stress > 0))
-      throw SceneError(s.at("shear.inertial_number") + "needs shear.normal_stress > 0");
-    set_.shear_rate =
-        set_.inertial_number > 0 ? set_.inertial_number / (2 * set_.radius_mean * std::sqrt(rho / set_.normal_stress)) : 0;
-  }
-  set_.Iv = set_.normal_stress > 0 ? set_.viscosity * set_.shear_rate / set_.normal_stress : 0;
   build_schedule();
 }
 
