@@ -36,14 +36,22 @@ inline Vec3 rotate(const Vec3& v, const Vec3& u, double theta) {
   return v * c + cross(u, v) * s + u * (dot(u, v) * (1 - c));
 }
 
-// The minimal rotation that takes unit vector a to unit vector b, applied to v.
+// The minimal rotation that takes unit vector a to unit vector b, applied to v. Rodrigues with
+// k = a x b (|k| = sin), c = a.b (cos): v c + k x v + k (k.v) / (1 + c), exact and free of trigonometry.
 // Used to carry tangential spring states with the contact frame (objectivity).
 inline Vec3 rotate_a_to_b(const Vec3& v, const Vec3& a, const Vec3& b) {
-  const Vec3 axis = cross(a, b);
-  const double s = norm(axis);
+  const Vec3 k = cross(a, b);
   const double c = dot(a, b);
-  if (s < 1e-300) return v;  // parallel (antiparallel cannot happen within one step)
-  return rotate(v, axis / s, std::atan2(s, c));
+  return v * c + cross(k, v) + k * (dot(k, v) / (1 + c));  // a = -b cannot happen within one step
+}
+
+// Rotation about the unit axis u by a small angle theta without trigonometry: the Cayley transform
+// (cos, sin) = ((1 - t^2), 2t) / (1 + t^2), t = theta/2. Norm-preserving exactly; the angle is
+// 2 atan(theta/2) = theta (1 - theta^2/12 + ...), an O(theta^3) error per step.
+inline Vec3 rotate_small(const Vec3& v, const Vec3& u, double theta) {
+  const double t = 0.5 * theta, d = 1 / (1 + t * t);
+  const double c = (1 - t * t) * d, s = 2 * t * d;
+  return v * c + cross(u, v) * s + u * (dot(u, v) * (1 - c));
 }
 
 }  // namespace densus

@@ -32,7 +32,7 @@ void ContactEvaluator::operator()(const Vec3& l, double ri, double rj, const Vec
     // Carry the spring with the frame: the rotation taking the old normal to the new one, then the
     // mean spin of the pair about the normal over the step.
     spring = rotate_a_to_b(spring, normal, n);
-    spring = rotate(spring, n, 0.5 * par.dt * dot(wi + wj, nm));
+    spring = rotate_small(spring, n, 0.5 * par.dt * dot(wi + wj, nm));
     spring -= n * dot(spring, n);
   } else {
     spring = {};

@@ -47,6 +47,15 @@ TEST(Rotation, RodriguesAndMinimalRotation) {
   EXPECT_NEAR(t.y, b.y, 1e-14);
   const Vec3 z = rotate_a_to_b(Vec3{0, 0, 1}, a, b);  // the common normal does not move
   EXPECT_NEAR(z.z, 1.0, 1e-14);
+  // Against the trigonometric Rodrigues form, for a general vector and a large angle.
+  const Vec3 a2 = Vec3{1, 2, -1} / norm(Vec3{1, 2, -1}), b2 = Vec3{-0.5, 1, 2} / norm(Vec3{-0.5, 1, 2});
+  const Vec3 axis = cross(a2, b2) / norm(cross(a2, b2));
+  const Vec3 ref = rotate(v, axis, std::acos(dot(a2, b2)));
+  EXPECT_NEAR(norm(rotate_a_to_b(v, a2, b2) - ref), 0.0, 1e-14);
+  // Cayley rotation: exact norm, angle error theta^3/12.
+  const Vec3 small = rotate_small(v, u, 1e-2);
+  EXPECT_NEAR(norm(small), norm(v), 1e-15);
+  EXPECT_NEAR(norm(small - rotate(v, u, 2 * std::atan(0.5e-2))), 0.0, 1e-15);
 }
 
 #include "kernels/stress.hpp"
