@@ -118,6 +118,7 @@ Settings derive_settings(const Scene& s) {
   t.snapshot_interval = s.integer("run.snapshot_interval");
   t.threads = s.integer("run.threads");
   t.progress = s.flag("output.progress");
+  t.pairs_interval = s.integer("output.pairs_interval");
   if ((t.servo || t.prepare) && !(t.normal_stress > 0))
     throw SceneError(s.at("shear.normal_stress") + "must be > 0 with the servo or the confinement on");
   t.lub.viscosity = t.viscosity;
@@ -569,6 +570,10 @@ void Simulation::run() {
     while (!done()) {
       step();
       if (w_.step % set_.observe_interval == 0) observe();
+      if (set_.pairs_interval > 0 && w_.step % set_.pairs_interval == 0) {
+        out_->pairs_frame(w_);
+        out_->flush();
+      }
       if (w_.step % set_.snapshot_interval == 0) {
         out_->snapshot(w_);
         out_->flush();

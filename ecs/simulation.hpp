@@ -42,7 +42,7 @@ struct Settings {
   double strain = 0;          // target strain (when steps < 0)
   int64_t steps = -1;         // fixed shear steps, or -1
   double average_from = 0;
-  int64_t blocks = 10, observe_interval = 200, snapshot_interval = 20000, threads = 0;
+  int64_t blocks = 10, observe_interval = 200, snapshot_interval = 20000, threads = 0, pairs_interval = 0;
   bool progress = true;
   // lubrication
   bool lubrication = false;

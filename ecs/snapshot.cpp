@@ -1,6 +1,7 @@
 #include "ecs/snapshot.hpp"
 
 #include <algorithm>
+#include <cstdio>
 
 #include "ecs/simulation.hpp"
 
@@ -160,6 +161,60 @@ void RunFile::snapshot(const World& w) {
     write_vec3(r.id(), "wall_torque" + s, w.walls.torque[k]);
     h5::write(r.id(), "wall_gap" + s, {n}, w.walls.gap[k].data());
   }
+}
+
+void RunFile::pairs_frame(const World& w) {
+  const Pairs& q = w.pairs;
+  const Particles& p = w.p;
+  std::vector<int64_t> ids[2];
+  std::vector<Vec3> normal, branch, vt, fc, fln, fls, ti, tj;
+  std::vector<double> gap, vn;
+  std::vector<int64_t> contact;
+  for (std::size_t k = 0; k < q.size(); ++k) {
+    const bool lub = q.lubricated && (q.lub_coef[4 * k] != 0 || q.lub_coef[4 * k + 1] != 0);
+    if (!q.contact[k] && !lub) continue;
+    const uint32_t a = q.i[k], b = q.j[k];
+    const Vec3 l = q.branch[k];
+    const double d = norm(l);
+    const Vec3 n = l / d, dv = p.vel[b] - p.vel[a];
+    // objective tangential velocity of model.md section 3
+    const Vec3 wn = cross(n, dv) / d;
+    ids[0].push_back(p.id[a]);
+    ids[1].push_back(p.id[b]);
+    normal.push_back(n);
+    branch.push_back(l);
+    gap.push_back(q.gap[k]);
+    vn.push_back(dot(dv, n));
+    vt.push_back(cross(n, (p.omega[a] - wn) * p.radius[a] + (p.omega[b] - wn) * p.radius[b]));
+    fc.push_back(q.f_contact[k]);
+    fln.push_back(q.lubricated ? q.f_lub_normal[k] : Vec3{});
+    fls.push_back(q.lubricated ? q.f_lub_shear[k] : Vec3{});
+    ti.push_back(q.t_contact_i[k] + (q.lubricated ? q.t_lub_i[k] : Vec3{}));
+    tj.push_back(q.t_contact_j[k] + (q.lubricated ? q.t_lub_j[k] : Vec3{}));
+    contact.push_back(q.contact[k]);
+  }
+  char name[32];
+  std::snprintf(name, sizeof name, "/pairs/%06ld", pair_frames_++);
+  auto g = h5::group(file_.id(), name);
+  h5::attr(g.id(), "step", w.step);
+  h5::attr(g.id(), "time", w.time);
+  h5::attr(g.id(), "strain", w.strain);
+  h5::attr(g.id(), "box_edges", std::to_string(w.box.Lx) + " " + std::to_string(w.plates[1].y - w.plates[0].y) + " " +
+                                    std::to_string(w.box.Lz));
+  const hsize_t m = gap.size();
+  h5::write(g.id(), "id_i", {m}, ids[0].data());
+  h5::write(g.id(), "id_j", {m}, ids[1].data());
+  write_vec3(g.id(), "normal", normal);
+  write_vec3(g.id(), "branch", branch);
+  h5::write(g.id(), "gap", {m}, gap.data());
+  h5::write(g.id(), "v_n", {m}, vn.data());
+  write_vec3(g.id(), "v_t", vt);
+  write_vec3(g.id(), "f_contact", fc);
+  write_vec3(g.id(), "f_lub_normal", fln);
+  write_vec3(g.id(), "f_lub_shear", fls);
+  write_vec3(g.id(), "torque_i", ti);
+  write_vec3(g.id(), "torque_j", tj);
+  h5::write(g.id(), "contact", {m}, contact.data());
 }
 
 std::string read_scene_toml(const std::string& path) {

@@ -22,6 +22,8 @@ class RunFile {
   // touched: a run killed at any point leaves run.h5 as consistent as its last flush.
   void observe(const std::string& name, int64_t step, double time, double value);
   void snapshot(const World& w);  // particle frames and /restart (written at the next flush too)
+  // Per-pair microstructure of the interacting pairs (contact or active lubrication) as /pairs/NNNNNN.
+  void pairs_frame(const World& w);
   void flush();
   const std::string& path() const { return path_; }
 
@@ -32,7 +34,7 @@ class RunFile {
   std::map<std::string, h5::Series> frames_;
   struct Pending { std::string name; int64_t step; double time; double value; };
   std::vector<Pending> pending_;
-  std::vector<std::string> order_;
+  long pair_frames_ = 0;
 };
 
 // What a restart needs besides the world: the scene text and the observables history.

@@ -15,7 +15,7 @@ using namespace densus;
 namespace {
 const char* small_scene =
     "[particles]\ncount = 150\nseed = 3\n[run]\nsteps = 600\nobserve_interval = 50\nsnapshot_interval = 300\n"
-    "average_from_strain = 0.0\n[shear]\ninertial_number = 0.05\n[output]\nprogress = false\n";
+    "average_from_strain = 0.0\n[shear]\ninertial_number = 0.05\n[output]\nprogress = false\npairs_interval = 200\n";
 }
 
 TEST(IO, SnapshotRoundTripAndH5mdLayout) {
@@ -61,6 +61,27 @@ TEST(IO, SnapshotRoundTripAndH5mdLayout) {
   EXPECT_EQ(dims[0], 3u);  // frames at steps 0, 300, 600
   EXPECT_EQ(dims[1], 150u);
   EXPECT_EQ(dims[2], 3u);
+  // Per-pair microstructure: frames at steps 200, 400, 600 with consistent rows.
+  EXPECT_TRUE(h5::exists(f.id(), "/pairs/000002/f_contact"));
+  EXPECT_FALSE(h5::exists(f.id(), "/pairs/000003"));
+  {
+    auto g = h5::group(f.id(), "/pairs/000002");
+    EXPECT_EQ(h5::attr_int(g.id(), "step"), 600);
+    std::vector<hsize_t> d1, d2;
+    const auto gap = h5::read_double(g.id(), "gap", &d1);
+    const auto fc = h5::read_double(g.id(), "f_contact", &d2);
+    const auto contact = h5::read_int(g.id(), "contact");
+    ASSERT_GT(d1[0], 0u);
+    EXPECT_EQ(d2[0], d1[0]);
+    long contacts = 0;
+    for (std::size_t k = 0; k < gap.size(); ++k) {
+      contacts += contact[k];
+      if (contact[k]) EXPECT_LT(gap[k], 0.035 * 0.035);  // h < eps <= roughness * largest radius
+    }
+    long in_world = 0;
+    for (uint8_t c : w.pairs.contact) in_world += c;
+    EXPECT_EQ(contacts, in_world);  // dry: every exported pair is a contact, and every contact is exported
+  }
   const Scene stored = load_scene_text(read_scene_toml(dir + "/run.h5"), "stored");
   EXPECT_EQ(stored.integer("particles.count"), 150);
 
