@@ -84,7 +84,8 @@ void lubrication_forces(const Box& box, const LubricationParams& par, std::span<
     const Vec3 n = l / d;
     const double h = d - ra - rb;
     const Vec3 dv = vel[b] - vel[a];
-    const double implicit = 1.0 / (1.0 + par.dt * std::max(D[a], D[b]));
+    const double x = par.dt * std::max(D[a], D[b]);
+    const double implicit = 1.0 / (1.0 + 0.25 * x * x);
 
     // Normal: approach speed v_app > 0 when closing; the force on i is -F n (repulsive while closing).
     Vec3 fnv;
