@@ -12,9 +12,21 @@ namespace densus {
 // Bi-periodic box: periodic in x and z with lengths Lx, Lz; y bounded by the plates.
 struct Box {
   double Lx = 1, Lz = 1;
+  // Differences of wrapped positions lie in (-L, L): one conditional shift, no division (the general
+  // case, for arbitrary vectors, falls back to rounding).
+  static double image(double d, double L) {
+    if (d > 0.5 * L) {
+      d -= L;
+      if (d > 0.5 * L) d -= L * std::nearbyint(d / L);
+    } else if (d < -0.5 * L) {
+      d += L;
+      if (d < -0.5 * L) d -= L * std::nearbyint(d / L);
+    }
+    return d;
+  }
   Vec3 min_image(Vec3 d) const {
-    d.x -= Lx * std::nearbyint(d.x / Lx);
-    d.z -= Lz * std::nearbyint(d.z / Lz);
+    d.x = image(d.x, Lx);
+    d.z = image(d.z, Lz);
     return d;
   }
   Vec3 wrap(Vec3 p) const {
