@@ -287,8 +287,11 @@ void Simulation::rebuild_neighbours() {
   auto cand = find_pairs(w_.box, w_.p.pos, w_.p.radius, range, set_.skin * set_.radius_mean);
   std::vector<uint8_t> edge;
   if (set_.triangulation) {
+    const auto t0 = std::chrono::steady_clock::now();
     const auto tri = triangulation_edges(w_.box, w_.p.pos, w_.p.radius, w_.plates[0].y, w_.plates[1].y);
     merge_pair_lists(cand.i, cand.j, tri.i, tri.j, edge);
+    w_.triangulation_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    ++w_.triangulation_builds;
   }
   w_.pairs.lubricated = set_.lubrication;
   rebuild_pairs(w_.pairs, std::move(cand.i), std::move(cand.j));
@@ -499,6 +502,7 @@ bool Simulation::done() const {
 std::map<std::string, double> Simulation::timings() const {
   std::map<std::string, double> t;
   for (const auto& s : sched_.systems()) t[s.name] = s.seconds;
+  if (set_.triangulation) t["triangulation"] = w_.triangulation_seconds;  // part of "neighbours"
   return t;
 }
 
@@ -557,6 +561,9 @@ void Simulation::run() {
       }
       begin_shear();
       sched_.reset_timers();
+      w_.triangulation_seconds = 0;
+      w_.triangulation_builds = 0;
+      w_.neighbour_builds = 0;
       observe();
       out_->snapshot(w_);
       out_->flush();
@@ -610,6 +617,8 @@ void Simulation::run() {
 void Simulation::write_summary(const std::string& status, const std::string& error, double shear_wall) {
   SummaryInput in{set_, obs_, timings(), shear_wall, shear_steps_, w_.step, w_.p.size(), status, error};
   in.threads = int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+  in.neighbour_builds = w_.neighbour_builds;
+  in.triangulation_builds = w_.triangulation_builds;
   write_summary_json(opt_.out_dir + "/summary.json", in);
 }
 

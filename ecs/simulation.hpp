@@ -79,6 +79,8 @@ struct World {
   double time = 0, strain = 0, dt = 0;
   double plate_speed = 0;     // V: plates move at -V/2 and +V/2 in x
   int64_t neighbour_builds = 0;
+  int64_t triangulation_builds = 0;
+  double triangulation_seconds = 0;  // wall time in the triangulation (inside the neighbours system)
 };
 
 struct RunOptions {

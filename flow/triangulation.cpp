@@ -28,7 +28,7 @@ TriangulationEdges triangulation_edges(const Box& box, std::span<const Vec3> pos
   for (double r : radius) rmax = std::max(rmax, r);
   // Images within this distance of a periodic face: several diameters, so that the star of every real
   // sphere is the one of the periodic triangulation.
-  const double margin = std::min(8 * rmax, 0.5 * std::min(box.Lx, box.Lz));
+  const double margin = std::min(4 * rmax, 0.5 * std::min(box.Lx, box.Lz));
   std::vector<std::pair<WP, int64_t>> pts;
   pts.reserve(std::size_t(n) * 2 + 2);
   for (int64_t k = 0; k < n; ++k) {
