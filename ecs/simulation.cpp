@@ -431,6 +431,7 @@ void Simulation::begin_shear() {
   w_.phase = Phase::shear;
   w_.dt = set_.dt;
   w_.prepare_steps = w_.step;
+  w_.ref_step -= w_.step;  // steps since the last neighbour build carry over into the shear count
   w_.step = 0;
   w_.strain = 0;
   for (auto& s : w_.walls.spring) std::fill(s.begin(), s.end(), Vec3{});

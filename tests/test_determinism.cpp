@@ -73,6 +73,28 @@ TEST(Determinism, RestartContinuesBitIdentical) {
   expect_identical(whole, resumed);
 }
 
+TEST(Determinism, LubricatedTriangulationSameBitsAndExactRestart) {
+  // Full pair model on triangulation edges: Maxwell states and edges must survive threads and restarts.
+  const char* lub[] = {"fluid.viscous_number=0.2", "shear.inertial_number=0.14", "lubrication.pairs=triangulation",
+                       "run.snapshot_interval=400", "lubrication.rebuild_interval=50"};
+  auto scene = [&](const char* steps) {
+    Scene s = with({steps});
+    for (const char* a : lub) s.set(a);
+    return s;
+  };
+  const std::string base = testing::TempDir() + "/densus_lub";
+  const World one = run(scene("run.steps=800"), base + "_1", 1);
+  const World two = run(scene("run.steps=800"), base + "_2", 2);
+  expect_identical(one, two);
+  EXPECT_GE(one.triangulation_builds, 16);  // every 50 steps at least
+  run(scene("run.steps=400"), base + "_first", 2);
+  Scene cont = load_scene_text(read_scene_toml(base + "_first/run.h5"), "stored");
+  cont.set("run.steps=800");
+  const World resumed = run(cont, base + "_second", 2, base + "_first/run.h5");
+  expect_identical(one, resumed);
+  for (std::size_t q = 0; q < one.pairs.size(); ++q) ASSERT_EQ(one.pairs.lub_fn[q], resumed.pairs.lub_fn[q]);
+}
+
 TEST(Determinism, NonFiniteStateIsReportedAndOutputKept) {
   const std::string dir = testing::TempDir() + "/densus_nan";
   std::filesystem::remove_all(dir);
