@@ -53,13 +53,22 @@ TriangulationEdges triangulation_edges(const Box& box, std::span<const Vec3> pos
   out.vertices = pts.size();
   std::vector<std::pair<uint32_t, uint32_t>> edges;
   edges.reserve(std::size_t(n) * 8);
-  for (auto e = rt.finite_edges_begin(); e != rt.finite_edges_end(); ++e) {
-    const int64_t a = e->first->vertex(e->second)->info(), b = e->first->vertex(e->third)->info();
-    if (a < 0 || b < 0) continue;          // sphere-plate edges: the glued layers carry the plates
-    if (a >= n && b >= n) continue;        // image-image: seen from a real sphere, or outside the cell
-    const uint32_t pa = uint32_t(a % n), pb = uint32_t(b % n);
-    if (pa == pb) continue;                // a sphere and its own image (tiny boxes)
-    edges.emplace_back(std::min(pa, pb), std::max(pa, pb));
+  // The edges that touch a real sphere, from the adjacency of the real vertices (cheaper than CGAL's
+  // edge iterator, which walks cells to report each edge once). Image-image edges are never needed.
+  std::vector<Rt::Vertex_handle> adjacent;
+  for (auto v = rt.finite_vertices_begin(); v != rt.finite_vertices_end(); ++v) {
+    const int64_t a = v->info();
+    if (a < 0 || a >= n) continue;
+    adjacent.clear();
+    rt.finite_adjacent_vertices(v, std::back_inserter(adjacent));
+    for (const auto& u : adjacent) {
+      const int64_t b = u->info();
+      if (b < 0) continue;                 // sphere-plate edges: the glued layers carry the plates
+      if (b < n && b < a) continue;        // a real-real edge is reported from its lower end
+      const uint32_t pa = uint32_t(a), pb = uint32_t(b % n);
+      if (pa == pb) continue;              // a sphere and its own image (tiny boxes)
+      edges.emplace_back(std::min(pa, pb), std::max(pa, pb));
+    }
   }
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
