@@ -29,8 +29,11 @@ O.periodic = True
 # y: the plate gap, padded so that spheres near the plates do not meet their periodic images at once
 O.cell.hSize = Matrix3(Lx, 0, 0, 0, H + 0.1, 0, 0, 0, Lz)
 mat = O.materials.append(FrictMat(young=5e5, poisson=0.5, frictionAngle=np.radians(30), density=2500))
+# YADE's lubrication law needs every film open at its first step (u > 0); densus's confined packing has a
+# few pairs at h slightly below 0 (its contacts act from h < eps), so the lubricated peer shrinks radii 2 %.
+shrink = 0.98 if lub else 1.0
 for p, r in zip(pos, rad):
-    O.bodies.append(utils.sphere(Vector3(*p), float(r), material=mat))
+    O.bodies.append(utils.sphere(Vector3(*p), float(r) * shrink, material=mat))
 
 factor = 1.5 if lub else 1.0
 if lub:

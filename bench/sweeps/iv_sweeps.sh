@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The Iv sweeps of issue 3 (about 25 min on 2 cores). Results: OUT/<series>/sweep.csv and plots.
-#   bench/sweeps/iv_sweeps.sh [OUT] [series ...]     series: full variants stress rate cutoff
+#   bench/sweeps/iv_sweeps.sh [OUT] [series ...]     series: full variants stress rate cutoff low_inertia
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 out=${1:-out/sweeps}
@@ -26,6 +26,11 @@ for s in $series; do
     rate)  # Iv by shear rate: eta and T_y held fixed
       sweep --out "$out/by_rate" --label "by gammadot" --set fluid.viscosity=48.849 --set run.strain=4 \
         --set run.average_from_strain=1.5 --grid shear.shear_rate=0.30711,0.76778,1.53555,3.0711 ;;
+    low_inertia)  # the viscous regime needs I/Iv small (the paper: I/Iv <= 5): the low-Iv end at lower I
+      sweep --out "$out/I005" --label "N+S+R+T, I = 0.05" --set shear.inertial_number=0.05 \
+        --grid fluid.viscous_number=0.005,0.01,0.02,0.05
+      sweep --out "$out/I002" --label "N+S+R+T, I = 0.02" --set shear.inertial_number=0.02 \
+        --grid fluid.viscous_number=0.005,0.01 ;;
     cutoff)  # pairs from the distance cut-off instead of the triangulation
       sweep --out "$out/cutoff" --label "cut-off 0.5a" --set lubrication.pairs=cutoff \
         --grid fluid.viscous_number=0.1,0.2 ;;
