@@ -22,7 +22,8 @@ const std::vector<KeySpec>& scene_schema() {
       {"particles.initial_solid_fraction", K::real, "0.3", 0.01, 0.45, "",
        "solid fraction of the random loose packing before confinement"},
       {"particles.file", K::string, "", 0, 0, "",
-       "CSV of explicit particles, rows x,y,z,r[,vx,vy,vz[,wx,wy,wz]] (SI); needs box.length_x/z, box.height"},
+       "explicit particles: CSV rows x,y,z,r[,vx,vy,vz[,wx,wy,wz]] (SI; needs box.length_x, box.height), or an "
+       "H5MD .h5 file such as a run.h5 (its last frame; the box from its edges unless given)"},
       {"particles.inline", K::rows, "", 0, 0, "",
        "explicit particles as an array of rows [x,y,z,r(,vx,vy,vz(,wx,wy,wz))]; needs box sizes"},
       {"box.length_x", K::real, "0", 0, inf, "m", "periodic length in x (0: derived from N and box.solid_fraction)"},

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "ecs/h5.hpp"
 #include "ecs/snapshot.hpp"
 #include "ecs/summary.hpp"
 #include "kernels/cell_list.hpp"
@@ -32,6 +33,49 @@ struct Row {
   std::string where;
 };
 
+// The last frame of an H5MD file (a densus run.h5, or any file with /particles/grains/{position,radius}).
+std::vector<Row> h5md_rows(const std::string& path, const Scene& s) {
+  std::vector<Row> rows;
+  try {
+    auto f = h5::open_file(path);
+    auto last = [&](const std::string& name, std::vector<double>& out) {
+      const std::string d = "/particles/grains/" + name + "/value";
+      if (!h5::exists(f.id(), d)) return false;
+      std::vector<hsize_t> dims;
+      const auto all = h5::read_double(f.id(), d, &dims);
+      const std::size_t frame = all.size() / dims[0];
+      out.assign(all.end() - long(frame), all.end());
+      return true;
+    };
+    std::vector<double> pos, rad, vel, omg;
+    if (!last("position", pos) || !last("radius", rad))
+      throw SceneError(s.at("particles.file") + path + " has no /particles/grains/{position,radius}");
+    const bool hv = last("velocity", vel), hw = hv && last("angular_velocity", omg);
+    for (std::size_t k = 0; k < rad.size(); ++k) {
+      Row r{{pos[3 * k], pos[3 * k + 1], pos[3 * k + 2], rad[k]}, path + ": sphere " + std::to_string(k)};
+      if (hv) r.v.insert(r.v.end(), {vel[3 * k], vel[3 * k + 1], vel[3 * k + 2]});
+      if (hw) r.v.insert(r.v.end(), {omg[3 * k], omg[3 * k + 1], omg[3 * k + 2]});
+      rows.push_back(std::move(r));
+    }
+  } catch (const h5::Error& e) {
+    throw SceneError(s.at("particles.file") + e.what());
+  }
+  return rows;
+}
+
+// Box edges (L_x, H, L_z) of the last frame of an H5MD particles file, when it has them.
+bool h5md_box(const std::string& path, double edges[3]) {
+  try {
+    auto f = h5::open_file(path);
+    if (!h5::exists(f.id(), "/particles/grains/box/edges/value")) return false;
+    const auto e = h5::read_double(f.id(), "/particles/grains/box/edges/value");
+    for (int k = 0; k < 3; ++k) edges[k] = e[e.size() - 3 + k];
+    return true;
+  } catch (const h5::Error&) {
+    return false;
+  }
+}
+
 std::vector<Row> explicit_rows(const Scene& s) {
   std::vector<Row> rows;
   if (s.has("particles.inline")) {
@@ -41,6 +85,8 @@ std::vector<Row> explicit_rows(const Scene& s) {
   } else if (s.has("particles.file") && !s.text("particles.file").empty()) {
     std::filesystem::path file = s.text("particles.file");
     if (file.is_relative()) file = std::filesystem::path(s.file).parent_path() / file;
+    const std::string ext = file.extension().string();
+    if (ext == ".h5" || ext == ".hdf5") return h5md_rows(file.string(), s);
     std::ifstream in(file);
     if (!in) throw SceneError(s.at("particles.file") + "cannot read " + file.string());
     std::string line;
@@ -172,6 +218,16 @@ void Simulation::setup_particles() {
     const auto pos = random_loose_packing(uint64_t(s.integer("particles.seed")), radii, w_.box, 0, H);
     for (std::size_t k = 0; k < n; ++k) p.add(pos[k], radii[k], rho, int64_t(k));
   } else {
+    if (s.has("particles.file")) {
+      std::filesystem::path file = s.text("particles.file");
+      if (file.is_relative()) file = std::filesystem::path(s.file).parent_path() / file;
+      double e[3];
+      if ((file.extension() == ".h5" || file.extension() == ".hdf5") && h5md_box(file.string(), e)) {
+        if (Lx == 0) Lx = e[0];
+        if (H == 0) H = e[1];
+        if (Lz == 0) Lz = e[2];
+      }
+    }
     if (!(Lx > 0) || !(H > 0))
       throw SceneError(s.at("box.length_x") + "explicit particles need box.length_x and box.height > 0");
     if (Lz == 0) Lz = Lx;

@@ -94,3 +94,44 @@ TEST(IO, SnapshotRoundTripAndH5mdLayout) {
                           "sigma_xy_over_Tx"})
     EXPECT_NE(buf.str().find(std::string("\"") + key + "\":"), std::string::npos) << key;
 }
+
+TEST(IO, ParticlesFromH5mdAndCsv) {
+  const std::string dir = testing::TempDir() + "/densus_io_in";
+  std::filesystem::remove_all(dir);
+  RunOptions opt;
+  opt.out_dir = dir;
+  opt.quiet = true;
+  Simulation first(load_scene_text(small_scene, "small.toml"), opt);
+  first.run();
+  // Start a new run from the last frame of the first: same spheres, same box.
+  Simulation next(load_scene_text("[particles]\nfile = \"" + dir + "/run.h5\"\n[prepare]\nenabled = false\n", "from_h5.toml"),
+                  RunOptions{});
+  next.setup_particles();
+  const World& a = first.world();
+  const World& b = next.world();
+  ASSERT_EQ(b.p.size(), a.p.size());
+  EXPECT_EQ(b.box.Lx, a.box.Lx);
+  EXPECT_EQ(b.plates[1].y, a.plates[1].y - a.plates[0].y);
+  for (std::size_t k = 0; k < a.p.size(); ++k) {
+    ASSERT_EQ(b.p.pos[k], a.p.pos[k]);
+    ASSERT_EQ(b.p.vel[k], a.p.vel[k]);
+    ASSERT_EQ(b.p.radius[k], a.p.radius[k]);
+  }
+  // CSV with a header line, a comment and a bad row.
+  const std::string csv = dir + "/p.csv";
+  std::ofstream(csv) << "x,y,z,r\n# two spheres\n0.1,0.2,0.3,0.05\n0.3,0.2,0.3,0.05,1,0,0\n";
+  Simulation c(load_scene_text("[particles]\nfile = \"" + csv + "\"\n[box]\nlength_x = 1.0\nheight = 1.0\n", "csv.toml"),
+               RunOptions{});
+  c.setup_particles();
+  EXPECT_EQ(c.world().p.size(), 2u);
+  EXPECT_EQ(c.world().p.vel[1].x, 1.0);
+  std::ofstream(csv) << "0.1,0.2,0.3,0.05\n0.3,0.2,zz,0.05\n";
+  try {
+    Simulation d(load_scene_text("[particles]\nfile = \"" + csv + "\"\n[box]\nlength_x = 1.0\nheight = 1.0\n", "csv.toml"),
+                 RunOptions{});
+    d.setup_particles();
+    FAIL();
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("p.csv:2"), std::string::npos) << e.what();
+  }
+}
