@@ -258,7 +258,8 @@ void Simulation::derive_from_particles() {
   set_.particles = p.size();
   {
     double rs = 0;
-    for (double r : p.radius) rs += r;
+    set_.radius_max = 0;
+    for (double r : p.radius) { rs += r; set_.radius_max = std::max(set_.radius_max, r); }
     set_.radius_mean = rs / double(p.size());
   }
   // Shear rate from the scene (alternatives), with d = 2 * mean radius.
@@ -296,8 +297,7 @@ void Simulation::derive_from_particles() {
   // (the implicit limit of lubrication.hpp keeps any dt stable).
   set_.dt_lub = 1e300;
   if (set_.lubrication) {
-    double rmax = 0;
-    for (double r : p.radius) rmax = std::max(rmax, r);
+    const double rmax = set_.radius_max;
     long which = 0;
     const double mmax = 4.0 / 3.0 * M_PI * rho * rmax * rmax * rmax, Imax = 0.4 * mmax * rmax * rmax;
     for (std::size_t k = 0; k < p.size(); ++k) {
@@ -380,9 +380,7 @@ void Simulation::build_schedule() {
     // built with skin s stays complete while 2 max|non-affine displacement| + strain * reach < s
     // (triangle inequality on the relative displacement), and so does the triangulation's tolerance.
     const double strain = w_.strain - w_.ref_strain;
-    double rmax = 0;
-    for (double r : w_.p.radius) rmax = std::max(rmax, r);
-    const double reach = 2 * rmax * (1 + 0.5 * std::max(set_.contact.roughness, set_.lub.cutoff)) +
+    const double reach = 2 * set_.radius_max * (1 + 0.5 * std::max(set_.contact.roughness, set_.lub.cutoff)) +
                          set_.skin * set_.radius_mean;
     const double na = max_nonaffine_displacement(w_.box, w_.p.pos, w_.ref_pos, w_.p.body, w_.plates[0].y,
                                                  w_.plates[1].y, strain);
@@ -393,8 +391,7 @@ void Simulation::build_schedule() {
     c.dt = w_.dt;
     if (w_.phase == Phase::prepare) c.tan_phi = set_.prepare_tan_phi;
     contact_forces(w_.box, c, w_.p.pos, w_.p.vel, w_.p.omega, w_.p.radius, w_.p.body, contact_spans(w_.pairs));
-    ContactParams cw = c;
-    wall_forces(cw, w_.plates, w_.p.pos, w_.p.vel, w_.p.omega, w_.p.radius, w_.p.body, w_.walls);
+    wall_forces(c, w_.plates, w_.p.pos, w_.p.vel, w_.p.omega, w_.p.radius, w_.p.body, w_.walls);
   });
   if (set_.lubrication) {
     w_.lub_D.assign(w_.p.size(), 0.0);

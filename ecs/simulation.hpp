@@ -27,7 +27,7 @@ struct Settings {
   std::string scene_name;
   std::size_t particles = 0;
   bool generated = true;
-  double density = 0, radius_mean = 0;
+  double density = 0, radius_mean = 0, radius_max = 0;
   ContactParams contact;
   double damping = 0;
   double prepare_damping = 0, prepare_tan_phi = 0, prepare_plate_speed = 0, prepare_tol = 0, prepare_unbalanced = 0;
