@@ -154,8 +154,9 @@ Settings derive_settings(const Scene& s) {
   t.initial_profile = s.flag("shear.initial_profile");
   t.plate_mass = s.real("shear.plate_mass");
   t.glue_gap = s.real("shear.glue_gap");
-  t.viscosity = s.has("fluid.viscous_number") ? (s.real("fluid.viscous_number") > 0 ? 1.0 : 0.0)  // set later
-                                                : s.real("fluid.viscosity");
+  // With fluid.viscous_number, eta follows from the shear rate, known once the particles are (0 until then).
+  const bool wet = s.has("fluid.viscous_number") ? s.real("fluid.viscous_number") > 0 : s.real("fluid.viscosity") > 0;
+  t.viscosity = s.has("fluid.viscous_number") ? 0.0 : s.real("fluid.viscosity");
   if (s.has("run.steps")) t.steps = s.integer("run.steps");
   else t.strain = s.real("run.strain");
   t.average_from = s.real("run.average_from_strain");
@@ -183,7 +184,7 @@ Settings derive_settings(const Scene& s) {
   const std::string mode = s.text("lubrication.pairs");
   if (mode != "triangulation" && mode != "cutoff")
     throw SceneError(s.at("lubrication.pairs") + "expected \"triangulation\" or \"cutoff\", got \"" + mode + "\"");
-  t.lubrication = t.viscosity > 0 && (t.lub.normal || t.lub.shear || t.lub.rolling || t.lub.twisting);
+  t.lubrication = wet && (t.lub.normal || t.lub.shear || t.lub.rolling || t.lub.twisting);
   t.triangulation = t.lubrication && mode == "triangulation";
   t.lub.cutoff = t.lubrication && !t.triangulation ? s.real("lubrication.cutoff") : -1;
   t.tri_rebuild_displacement = s.real("lubrication.rebuild_displacement");
