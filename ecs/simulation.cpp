@@ -399,13 +399,14 @@ void Simulation::build_schedule() {
     sched_.add("lubrication", [this] {
       if (w_.phase == Phase::prepare) return;  // confinement is dry
       Pairs& q = w_.pairs;
-      const LubPairSpans spans{q.i, q.j, q.edge, q.lub_fn, q.f_lub_normal, q.f_lub_shear, q.t_lub_i, q.t_lub_j,
+      // reads the branch and gap the contact system wrote for this step's positions
+      const LubPairSpans spans{q.i, q.j, q.branch, q.gap, q.edge, q.lub_fn, q.f_lub_normal, q.f_lub_shear, q.t_lub_i, q.t_lub_j,
                                q.lub_coef, q.lub_rate};
       LubricationParams lp = set_.lub;
       lp.dt = w_.dt;
-      lubrication_coefficients_pass(w_.box, lp, w_.p.pos, w_.p.radius, w_.p.mass, w_.p.inertia, w_.p.body, spans);
+      lubrication_coefficients_pass(lp, w_.p.radius, w_.p.mass, w_.p.inertia, w_.p.body, spans);
       lubrication_rates(w_.index, q.lub_rate, w_.lub_D);
-      lubrication_forces(w_.box, lp, w_.p.pos, w_.p.vel, w_.p.omega, w_.p.radius, w_.p.body, w_.lub_D, spans);
+      lubrication_forces(lp, w_.p.vel, w_.p.omega, w_.p.radius, w_.p.body, w_.lub_D, spans);
     });
   }
   sched_.add("gather", [this] {

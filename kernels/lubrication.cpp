@@ -37,8 +37,7 @@ double pair_viscous_rate(const LubricationParams& par, const LubCoefficients& c,
          (par.viscoelastic ? 0.0 : c.nu_n * (1 / mi + 1 / mj));
 }
 
-void lubrication_coefficients_pass(const Box& box, const LubricationParams& par, std::span<const Vec3> pos,
-                                   std::span<const double> radius, std::span<const double> mass,
+void lubrication_coefficients_pass(const LubricationParams& par, std::span<const double> radius, std::span<const double> mass,
                                    std::span<const double> inertia, std::span<const uint8_t> body,
                                    const LubPairSpans& p) {
   tbb::parallel_for(std::size_t(0), p.i.size(), [&](std::size_t k) {
@@ -46,7 +45,7 @@ void lubrication_coefficients_pass(const Box& box, const LubricationParams& par,
     double* c = &p.coef[4 * k];
     double& r = p.rate[k];
     const double ra = radius[a], rb = radius[b], am = 0.5 * (ra + rb);
-    const double h = norm(box.min_image(pos[b] - pos[a])) - ra - rb;
+    const double h = p.gap[k];
     const bool on = active(par, p, k, body, a, b) && (par.cutoff < 0 || h < par.cutoff * am);
     if (!on) {
       c[0] = c[1] = c[2] = c[3] = 0;
@@ -67,8 +66,7 @@ void lubrication_rates(const PairIndex& index, std::span<const double> rate, std
   });
 }
 
-void lubrication_forces(const Box& box, const LubricationParams& par, std::span<const Vec3> pos,
-                        std::span<const Vec3> vel, std::span<const Vec3> omega, std::span<const double> radius,
+void lubrication_forces(const LubricationParams& par, std::span<const Vec3> vel, std::span<const Vec3> omega, std::span<const double> radius,
                         std::span<const uint8_t> body, std::span<const double> D, const LubPairSpans& p) {
   tbb::parallel_for(std::size_t(0), p.i.size(), [&](std::size_t k) {
     const uint32_t a = p.i[k], b = p.j[k];
@@ -79,10 +77,9 @@ void lubrication_forces(const Box& box, const LubricationParams& par, std::span<
       return;
     }
     const double ra = radius[a], rb = radius[b], am = 0.5 * (ra + rb);
-    const Vec3 l = box.min_image(pos[b] - pos[a]);
-    const double d = norm(l);
+    const Vec3 l = p.branch[k];
+    const double h = p.gap[k], d = h + ra + rb;
     const Vec3 n = l / d;
-    const double h = d - ra - rb;
     const Vec3 dv = vel[b] - vel[a];
     const double x = par.dt * std::max(D[a], D[b]);
     const double implicit = 1.0 / (1.0 + 0.25 * x * x);

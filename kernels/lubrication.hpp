@@ -52,6 +52,8 @@ LubCoefficients lubrication_coefficients(const LubricationParams& par, double h,
 
 struct LubPairSpans {
   std::span<const uint32_t> i, j;
+  std::span<const Vec3> branch;   // l = x_j - x_i and the gap of this step (written by the contact kernel)
+  std::span<const double> gap;
   std::span<const uint8_t> edge;  // 1: the pair is lubricated (triangulation edge or inside the cut-off)
   std::span<double> fn_state;     // Maxwell normal force (>0 repulsive), carried across steps and rebuilds
   std::span<Vec3> f_normal, f_shear, torque_i, torque_j;
@@ -64,15 +66,13 @@ double pair_viscous_rate(const LubricationParams& par, const LubCoefficients& c,
                          double mj, double Ij, double bj);
 
 // Pass 1 (pairs): coefficients and the pair's damping contributions.
-void lubrication_coefficients_pass(const Box& box, const LubricationParams& par, std::span<const Vec3> pos,
-                                   std::span<const double> radius, std::span<const double> mass,
+void lubrication_coefficients_pass(const LubricationParams& par, std::span<const double> radius, std::span<const double> mass,
                                    std::span<const double> inertia, std::span<const uint8_t> body,
                                    const LubPairSpans& p);
 // Pass 2 (particles): S_k = sum of lambda_p over k's pairs, through the CSR index.
 void lubrication_rates(const PairIndex& index, std::span<const double> rate, std::span<double> S);
 // Pass 3 (pairs): forces and torques.
-void lubrication_forces(const Box& box, const LubricationParams& par, std::span<const Vec3> pos,
-                        std::span<const Vec3> vel, std::span<const Vec3> omega, std::span<const double> radius,
+void lubrication_forces(const LubricationParams& par, std::span<const Vec3> vel, std::span<const Vec3> omega, std::span<const double> radius,
                         std::span<const uint8_t> body, std::span<const double> D, const LubPairSpans& p);
 
 }  // namespace densus

@@ -39,11 +39,15 @@ struct Cluster {
     D.assign(pos.size(), 0);
   }
   void forces(const LubricationParams& par) {
-    const LubPairSpans s{pairs.i, pairs.j, pairs.edge, pairs.lub_fn, pairs.f_lub_normal, pairs.f_lub_shear,
+    for (std::size_t q = 0; q < pairs.size(); ++q) {  // what the contact kernel provides in a run
+      pairs.branch[q] = box.min_image(pos[pairs.j[q]] - pos[pairs.i[q]]);
+      pairs.gap[q] = norm(pairs.branch[q]) - radius[pairs.i[q]] - radius[pairs.j[q]];
+    }
+    const LubPairSpans s{pairs.i, pairs.j, pairs.branch, pairs.gap, pairs.edge, pairs.lub_fn, pairs.f_lub_normal, pairs.f_lub_shear,
                          pairs.t_lub_i, pairs.t_lub_j, pairs.lub_coef, pairs.lub_rate};
-    lubrication_coefficients_pass(box, par, pos, radius, mass, inertia, body, s);
+    lubrication_coefficients_pass(par, radius, mass, inertia, body, s);
     lubrication_rates(index, pairs.lub_rate, D);
-    lubrication_forces(box, par, pos, vel, omega, radius, body, D, s);
+    lubrication_forces(par, vel, omega, radius, body, D, s);
   }
   // Net force and torque on each sphere.
   void totals(std::vector<Vec3>& F, std::vector<Vec3>& T) const {
