@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# Throughput of densus (Google Benchmark) and of YADE 2023.02a on the same packings, same machine.
+#   bench/run_bench.sh [OUT]      (about 10 min on 2 cores; run it on an otherwise idle machine)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=${1:-out/bench}
+mkdir -p "$out"
+tools/build
+build/densus_bench --benchmark_out="$out/densus_bench.json" --benchmark_out_format=json \
+  --benchmark_counters_tabular=true | tee "$out/densus_bench.txt"
+# The packing both codes start from: the reference scene, confined, first shear frame.
+build/densus run scenes/shear_dry.toml --out "$out/ref" --set run.steps=1 --quiet
+bench/peers/tile_packing.py "$out/ref/run.h5" 2 "$out/ref8000.h5"
+command -v yade >/dev/null || { echo "yade not installed (apt-get install yade)"; exit 0; }
+for t in 1 2; do
+  yade -n -j $t -x bench/peers/yade_shear.py "$out/ref/run.h5" 3000 2>&1 | grep "yade:" | tee -a "$out/yade.txt"
+  yade -n -j $t -x bench/peers/yade_shear.py "$out/ref8000.h5" 500 2>&1 | grep "yade:" | tee -a "$out/yade.txt"
+  dt=$(build/densus check scenes/shear_lub.toml | sed -n 's/^dt: \([0-9.e+-]*\) s.*/\1/p')
+  yade -n -j $t -x bench/peers/yade_shear.py "$out/ref/run.h5" 300 lub 102.569 "$dt" 2>&1 | grep "yade:" | tee -a "$out/yade.txt"
+done
