@@ -49,7 +49,8 @@ const Packing& reference_packing() {
 // A scene of the packing tiled n times along each axis, as a CSV of particles.
 std::string tiled_scene(int n, const std::string& extra) {
   const Packing& p = reference_packing();
-  const std::string csv = (std::filesystem::temp_directory_path() / ("densus_bench_" + std::to_string(n) + ".csv")).string();
+  const std::string csv =
+      (std::filesystem::temp_directory_path() / ("densus_bench_" + std::to_string(n) + ".csv")).string();
   std::ofstream out(csv);
   out.precision(17);
   for (int a = 0; a < n; ++a)
@@ -77,7 +78,8 @@ void run_steps(benchmark::State& state, const std::string& extra) {
   for (auto _ : state) sim.step();
   const double N = double(sim.world().p.size());
   state.counters["N"] = N;
-  state.counters["particle_steps_per_s"] = benchmark::Counter(N * double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["particle_steps_per_s"] =
+      benchmark::Counter(N * double(state.iterations()), benchmark::Counter::kIsRate);
   double total = 0;
   for (const auto& s : sim.schedule().systems()) total += s.seconds;
   for (const auto& s : sim.schedule().systems()) state.counters["share_" + s.name] = s.seconds / total;
@@ -85,10 +87,13 @@ void run_steps(benchmark::State& state, const std::string& extra) {
 
 void BM_DryStep(benchmark::State& state) { run_steps(state, ""); }
 void BM_LubStep(benchmark::State& state) {
-  run_steps(state, "[shear]\ninertial_number = 0.14\n[fluid]\nviscous_number = 0.21\n[lubrication]\npairs = \"triangulation\"\n");
+  run_steps(
+      state,
+      "[shear]\ninertial_number = 0.14\n[fluid]\nviscous_number = 0.21\n[lubrication]\npairs = \"triangulation\"\n");
 }
 void BM_LubCutoffStep(benchmark::State& state) {
-  run_steps(state, "[shear]\ninertial_number = 0.14\n[fluid]\nviscous_number = 0.21\n[lubrication]\npairs = \"cutoff\"\n");
+  run_steps(state,
+            "[shear]\ninertial_number = 0.14\n[fluid]\nviscous_number = 0.21\n[lubrication]\npairs = \"cutoff\"\n");
 }
 
 }  // namespace

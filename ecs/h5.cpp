@@ -171,16 +171,27 @@ Series::Series(hid_t parent, const std::string& name, std::vector<hsize_t> frame
   time_ = make_dataset(group_.id(), "time", H5T_NATIVE_DOUBLE, {zero}, {unlimited}, {chunk1});
   std::vector<hsize_t> d{0}, m{H5S_UNLIMITED}, c{1};
   hsize_t frame = 1;
-  for (hsize_t x : dims_) { d.push_back(x); m.push_back(x); c.push_back(std::max<hsize_t>(x, 1)); frame *= x; }
-  if (dims_.empty()) c[0] = 256;  // scalar observables: many frames per chunk
-  else if (frame < 4096) c[0] = std::max<hsize_t>(1, 4096 / frame);
+  for (hsize_t x : dims_) {
+    d.push_back(x);
+    m.push_back(x);
+    c.push_back(std::max<hsize_t>(x, 1));
+    frame *= x;
+  }
+  if (dims_.empty())
+    c[0] = 256;  // scalar observables: many frames per chunk
+  else if (frame < 4096)
+    c[0] = std::max<hsize_t>(1, 4096 / frame);
   value_ = make_dataset(group_.id(), "value", integer_ ? H5T_NATIVE_INT64 : H5T_NATIVE_DOUBLE, d, m, c);
 }
 
 void Series::append(int64_t step, double time, const void* frame) {
   auto extend_write = [&](const Handle& d, hid_t type, const std::vector<hsize_t>& fdims, const void* data) {
     std::vector<hsize_t> ext{n_ + 1}, start{n_}, count{1};
-    for (hsize_t x : fdims) { ext.push_back(x); start.push_back(0); count.push_back(x); }
+    for (hsize_t x : fdims) {
+      ext.push_back(x);
+      start.push_back(0);
+      count.push_back(x);
+    }
     check(H5Dset_extent(d.id(), ext.data()), "extend");
     Handle fs(H5Dget_space(d.id()), H5Sclose);
     H5Sselect_hyperslab(fs.id(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);

@@ -12,11 +12,16 @@ namespace {
 
 const char* type_name(KeyType t) {
   switch (t) {
-    case KeyType::boolean: return "a boolean";
-    case KeyType::integer: return "an integer";
-    case KeyType::real: return "a number";
-    case KeyType::string: return "a string";
-    case KeyType::rows: return "an array of number rows";
+    case KeyType::boolean:
+      return "a boolean";
+    case KeyType::integer:
+      return "an integer";
+    case KeyType::real:
+      return "a number";
+    case KeyType::string:
+      return "a string";
+    case KeyType::rows:
+      return "an array of number rows";
   }
   return "?";
 }
@@ -38,7 +43,10 @@ std::string suggestion(const std::string& key) {
   std::size_t best_d = 4;
   for (const auto& k : scene_schema()) {
     const std::size_t d = edit_distance(key, k.key);
-    if (d < best_d) { best_d = d; best = k.key; }
+    if (d < best_d) {
+      best_d = d;
+      best = k.key;
+    }
   }
   return best.empty() ? "" : " (did you mean '" + best + "'?)";
 }
@@ -63,7 +71,10 @@ Value convert(const KeySpec& spec, const toml::node& node, const std::string& wh
       if (auto v = node.value_exact<bool>()) return *v;
       break;
     case KeyType::integer:
-      if (auto v = node.value_exact<int64_t>()) { range_check(double(*v)); return *v; }
+      if (auto v = node.value_exact<int64_t>()) {
+        range_check(double(*v));
+        return *v;
+      }
       break;
     case KeyType::real:
       if (node.is_integer() || node.is_floating_point()) {
@@ -100,8 +111,8 @@ Value convert(const KeySpec& spec, const toml::node& node, const std::string& wh
 void check_alternatives(const Scene& s) {
   for (const auto& k : scene_schema())
     if (k.alternative && s.has(k.key) && s.has(k.alternative) && std::string(k.key) < k.alternative)
-      throw SceneError(s.at(k.alternative) + "'" + k.alternative + "' and '" + k.key + "' (" +
-                       s.where.at(k.key) + ") are alternatives: set only one");
+      throw SceneError(s.at(k.alternative) + "'" + k.alternative + "' and '" + k.key + "' (" + s.where.at(k.key) +
+                       ") are alternatives: set only one");
 }
 
 void walk(const toml::table& table, const std::string& prefix, const std::string& origin, Scene& s) {
@@ -109,8 +120,7 @@ void walk(const toml::table& table, const std::string& prefix, const std::string
     const std::string full = prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
     const std::string where = location(origin, key.source());
     if (const auto* sub = node.as_table()) {
-      if (!prefix.empty())
-        throw SceneError(where + ": key '" + full + "': unknown section" + suggestion(full));
+      if (!prefix.empty()) throw SceneError(where + ": key '" + full + "': unknown section" + suggestion(full));
       bool known = false;
       for (const auto& k : scene_schema())
         if (std::string(k.key).rfind(full + ".", 0) == 0) known = true;
@@ -133,10 +143,13 @@ Value default_value(const KeySpec& spec) {
 std::string toml_text(const Value& v) {
   std::ostringstream s;
   s.precision(17);
-  if (auto b = std::get_if<bool>(&v)) s << (*b ? "true" : "false");
-  else if (auto i = std::get_if<int64_t>(&v)) s << *i;
+  if (auto b = std::get_if<bool>(&v))
+    s << (*b ? "true" : "false");
+  else if (auto i = std::get_if<int64_t>(&v))
+    s << *i;
   else if (auto d = std::get_if<double>(&v)) {
-    if (std::isinf(*d)) s << (*d > 0 ? "inf" : "-inf");
+    if (std::isinf(*d))
+      s << (*d > 0 ? "inf" : "-inf");
     else {
       s << *d;
       if (s.str().find_first_of(".eEn") == std::string::npos) s << ".0";
@@ -187,8 +200,7 @@ Scene load_scene_file(const std::string& path) {
 
 void Scene::set(const std::string& assignment) {
   const auto eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw SceneError("--set " + assignment + ": expected section.key=value");
+  if (eq == std::string::npos || eq == 0) throw SceneError("--set " + assignment + ": expected section.key=value");
   const std::string key = assignment.substr(0, eq);
   std::string value = assignment.substr(eq + 1);
   const KeySpec* spec = find_key(key);
@@ -220,10 +232,22 @@ const Value& lookup(const Scene& s, const std::string& key, Value& scratch) {
 }
 }  // namespace
 
-bool Scene::flag(const std::string& key) const { Value v; return std::get<bool>(lookup(*this, key, v)); }
-int64_t Scene::integer(const std::string& key) const { Value v; return std::get<int64_t>(lookup(*this, key, v)); }
-double Scene::real(const std::string& key) const { Value v; return std::get<double>(lookup(*this, key, v)); }
-std::string Scene::text(const std::string& key) const { Value v; return std::get<std::string>(lookup(*this, key, v)); }
+bool Scene::flag(const std::string& key) const {
+  Value v;
+  return std::get<bool>(lookup(*this, key, v));
+}
+int64_t Scene::integer(const std::string& key) const {
+  Value v;
+  return std::get<int64_t>(lookup(*this, key, v));
+}
+double Scene::real(const std::string& key) const {
+  Value v;
+  return std::get<double>(lookup(*this, key, v));
+}
+std::string Scene::text(const std::string& key) const {
+  Value v;
+  return std::get<std::string>(lookup(*this, key, v));
+}
 const Rows& Scene::rows(const std::string& key) const { return std::get<Rows>(values.at(key)); }
 
 std::string Scene::at(const std::string& key) const {
@@ -263,8 +287,9 @@ std::string schema_markdown() {
     std::string doc = k.doc;
     if (k.alternative) doc += "; alternative to `" + std::string(k.alternative) + "`";
     std::string def = k.def[0] ? std::string("`") + k.def + "`" : "(none)";
-    out << "| `" << k.key << "` | " << std::string(type_name(k.type)).substr(std::string(type_name(k.type)).find(' ') + 1)
-        << " | " << def << " | " << k.unit << " | " << range << " | " << doc << " |\n";
+    out << "| `" << k.key << "` | "
+        << std::string(type_name(k.type)).substr(std::string(type_name(k.type)).find(' ') + 1) << " | " << def << " | "
+        << k.unit << " | " << range << " | " << doc << " |\n";
   }
   return out.str();
 }

@@ -17,10 +17,10 @@ struct SceneError : std::runtime_error {
 enum class KeyType { boolean, integer, real, string, rows };
 
 struct KeySpec {
-  const char* key;      // "section.key"
+  const char* key;  // "section.key"
   KeyType type;
-  const char* def;      // default as TOML text ("" for none: the key is optional with no value)
-  double min, max;      // range for integer and real keys (inclusive)
+  const char* def;  // default as TOML text ("" for none: the key is optional with no value)
+  double min, max;  // range for integer and real keys (inclusive)
   const char* unit;
   const char* doc;
   const char* alternative = nullptr;  // a key that replaces this one (setting one drops the other)
@@ -33,9 +33,9 @@ using Rows = std::vector<std::vector<double>>;
 using Value = std::variant<bool, int64_t, double, std::string, Rows>;
 
 struct Scene {
-  std::string file;                       // where it came from (for messages)
-  std::string name;                       // scene.name or the file stem
-  std::map<std::string, Value> values;    // explicitly set keys only
+  std::string file;                          // where it came from (for messages)
+  std::string name;                          // scene.name or the file stem
+  std::map<std::string, Value> values;       // explicitly set keys only
   std::map<std::string, std::string> where;  // key -> "file:line" of its setting
 
   bool has(const std::string& key) const { return values.count(key) > 0; }

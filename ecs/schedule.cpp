@@ -15,7 +15,10 @@ void Schedule::run_once() {
 }
 
 void Schedule::reset_timers() {
-  for (auto& s : systems_) { s.seconds = 0; s.calls = 0; }
+  for (auto& s : systems_) {
+    s.seconds = 0;
+    s.calls = 0;
+  }
 }
 
 std::vector<std::string> Schedule::names() const {

@@ -128,7 +128,8 @@ Settings derive_settings(const Scene& s) {
   t.scene_name = s.name;
   t.density = s.real("particles.density");
   const double rmin = s.real("particles.radius_min"), rmax = s.real("particles.radius_max");
-  const bool explicit_particles = s.has("particles.inline") || (s.has("particles.file") && !s.text("particles.file").empty());
+  const bool explicit_particles =
+      s.has("particles.inline") || (s.has("particles.file") && !s.text("particles.file").empty());
   t.generated = !explicit_particles;
   if (t.generated && rmin > rmax)
     throw SceneError(s.at("particles.radius_min") + "radius_min " + std::to_string(rmin) + " exceeds radius_max " +
@@ -142,8 +143,8 @@ Settings derive_settings(const Scene& s) {
   t.damping = s.real("contact.damping");
   t.prepare = s.flag("prepare.enabled");
   t.prepare_damping = s.real("prepare.damping");
-  t.prepare_tan_phi = std::tan((s.has("prepare.friction_deg") ? s.real("prepare.friction_deg")
-                                                               : s.real("contact.friction_deg")) * deg);
+  t.prepare_tan_phi =
+      std::tan((s.has("prepare.friction_deg") ? s.real("prepare.friction_deg") : s.real("contact.friction_deg")) * deg);
   t.prepare_plate_speed = s.real("prepare.plate_speed");
   t.prepare_tol = s.real("prepare.stress_tolerance");
   t.prepare_unbalanced = s.real("prepare.unbalanced");
@@ -157,8 +158,10 @@ Settings derive_settings(const Scene& s) {
   // With fluid.viscous_number, eta follows from the shear rate, known once the particles are (0 until then).
   const bool wet = s.has("fluid.viscous_number") ? s.real("fluid.viscous_number") > 0 : s.real("fluid.viscosity") > 0;
   t.viscosity = s.has("fluid.viscous_number") ? 0.0 : s.real("fluid.viscosity");
-  if (s.has("run.steps")) t.steps = s.integer("run.steps");
-  else t.strain = s.real("run.strain");
+  if (s.has("run.steps"))
+    t.steps = s.integer("run.steps");
+  else
+    t.strain = s.real("run.strain");
   t.average_from = s.real("run.average_from_strain");
   t.blocks = s.integer("run.blocks");
   t.observe_interval = s.integer("run.observe_interval");
@@ -238,8 +241,8 @@ void Simulation::setup_particles() {
     for (std::size_t k = 0; k < rows.size(); ++k) {
       const auto& v = rows[k].v;
       if (v[1] - v[3] < 0 || v[1] + v[3] > H)
-        throw SceneError(rows[k].where + ": sphere crosses a plate (plates at y = 0 and y = box.height = " +
-                         std::to_string(H) + ")");
+        throw SceneError(rows[k].where +
+                         ": sphere crosses a plate (plates at y = 0 and y = box.height = " + std::to_string(H) + ")");
       p.add(w_.box.wrap({v[0], v[1], v[2]}), v[3], rho, int64_t(k));
       if (v.size() >= 7) p.vel.back() = {v[4], v[5], v[6]};
       if (v.size() >= 10) p.omega.back() = {v[7], v[8], v[9]};
@@ -260,21 +263,24 @@ void Simulation::derive_from_particles() {
   {
     double rs = 0;
     set_.radius_max = 0;
-    for (double r : p.radius) { rs += r; set_.radius_max = std::max(set_.radius_max, r); }
+    for (double r : p.radius) {
+      rs += r;
+      set_.radius_max = std::max(set_.radius_max, r);
+    }
     set_.radius_mean = rs / double(p.size());
   }
   // Shear rate from the scene (alternatives), with d = 2 * mean radius.
   if (s.has("shear.shear_rate")) {
     set_.shear_rate = s.real("shear.shear_rate");
-    set_.inertial_number = set_.normal_stress > 0
-                               ? set_.shear_rate * 2 * set_.radius_mean * std::sqrt(rho / set_.normal_stress)
-                               : 0;
+    set_.inertial_number =
+        set_.normal_stress > 0 ? set_.shear_rate * 2 * set_.radius_mean * std::sqrt(rho / set_.normal_stress) : 0;
   } else {
     set_.inertial_number = s.real("shear.inertial_number");
     if (set_.inertial_number > 0 && !(set_.normal_stress > 0))
       throw SceneError(s.at("shear.inertial_number") + "needs shear.normal_stress > 0");
-    set_.shear_rate =
-        set_.inertial_number > 0 ? set_.inertial_number / (2 * set_.radius_mean * std::sqrt(rho / set_.normal_stress)) : 0;
+    set_.shear_rate = set_.inertial_number > 0
+                          ? set_.inertial_number / (2 * set_.radius_mean * std::sqrt(rho / set_.normal_stress))
+                          : 0;
   }
   if (s.has("fluid.viscous_number")) {
     if (!(set_.shear_rate > 0 && set_.normal_stress > 0))
@@ -288,7 +294,10 @@ void Simulation::derive_from_particles() {
   long stiff = 0;
   for (std::size_t k = 0; k < p.size(); ++k) {
     const double d = std::sqrt(p.mass[k] / (set_.contact.kn_over_r * 2 * p.radius[k]));
-    if (d < dt_crit) { dt_crit = d; stiff = long(k); }
+    if (d < dt_crit) {
+      dt_crit = d;
+      stiff = long(k);
+    }
   }
   set_.dt_crit = dt_crit;
   std::ostringstream lim;
@@ -304,9 +313,12 @@ void Simulation::derive_from_particles() {
     for (std::size_t k = 0; k < p.size(); ++k) {
       const double am = 0.5 * (p.radius[k] + rmax), eps = set_.contact.roughness * am;
       const LubCoefficients c = lubrication_coefficients(set_.lub, eps, am);
-      const double d = 1 / std::max(1e-300, pair_viscous_rate(set_.lub, c, p.mass[k], p.inertia[k], p.radius[k] + 0.5 * eps,
-                                                               mmax, Imax, rmax + 0.5 * eps));
-      if (d < set_.dt_lub) { set_.dt_lub = d; which = long(k); }
+      const double d = 1 / std::max(1e-300, pair_viscous_rate(set_.lub, c, p.mass[k], p.inertia[k],
+                                                              p.radius[k] + 0.5 * eps, mmax, Imax, rmax + 0.5 * eps));
+      if (d < set_.dt_lub) {
+        set_.dt_lub = d;
+        which = long(k);
+      }
     }
     if (!s.has("time.dt") && set_.lub_step_factor * set_.dt_lub < s.real("time.step_factor") * dt_crit) {
       std::ostringstream l;
@@ -325,8 +337,9 @@ void Simulation::derive_from_particles() {
     if (set_.dt > 0.3 * dt_crit)
       set_.warnings.push_back("time.dt is above 0.3 of the stable limit: expect poor energy conservation");
     if (set_.dt > set_.lub_step_factor * set_.dt_lub)
-      set_.warnings.push_back("time.dt is above lubrication.step_factor / D_lub: viscous forces are limited by the "
-                              "implicit factor (check max_dt_D in the summary)");
+      set_.warnings.push_back(
+          "time.dt is above lubrication.step_factor / D_lub: viscous forces are limited by the "
+          "implicit factor (check max_dt_D in the summary)");
   } else {
     set_.dt = std::min(s.real("time.step_factor") * dt_crit, set_.lub_step_factor * set_.dt_lub);
   }
@@ -353,8 +366,10 @@ void Simulation::rebuild_neighbours() {
   w_.pairs.lubricated = set_.lubrication;
   rebuild_pairs(w_.pairs, std::move(cand.i), std::move(cand.j));
   if (set_.lubrication) {
-    if (set_.triangulation) w_.pairs.edge = std::move(edge);
-    else std::fill(w_.pairs.edge.begin(), w_.pairs.edge.end(), uint8_t(1));
+    if (set_.triangulation)
+      w_.pairs.edge = std::move(edge);
+    else
+      std::fill(w_.pairs.edge.begin(), w_.pairs.edge.end(), uint8_t(1));
   }
   w_.index.build(w_.pairs.i, w_.pairs.j, w_.p.size());
   w_.ref_pos = w_.p.pos;
@@ -383,8 +398,8 @@ void Simulation::build_schedule() {
     const double strain = w_.strain - w_.ref_strain;
     const double reach = 2 * set_.radius_max * (1 + 0.5 * std::max(set_.contact.roughness, set_.lub.cutoff)) +
                          set_.skin * set_.radius_mean;
-    const double na = max_nonaffine_displacement(w_.box, w_.p.pos, w_.ref_pos, w_.p.body, w_.plates[0].y,
-                                                 w_.plates[1].y, strain);
+    const double na =
+        max_nonaffine_displacement(w_.box, w_.p.pos, w_.ref_pos, w_.p.body, w_.plates[0].y, w_.plates[1].y, strain);
     if (2 * na + std::abs(strain) * reach > 2 * limit) rebuild_neighbours();
   });
   sched_.add("contact", [this] {
@@ -400,8 +415,8 @@ void Simulation::build_schedule() {
       if (w_.phase == Phase::prepare) return;  // confinement is dry
       Pairs& q = w_.pairs;
       // reads the branch and gap the contact system wrote for this step's positions
-      const LubPairSpans spans{q.i, q.j, q.branch, q.gap, q.edge, q.lub_fn, q.f_lub_normal, q.f_lub_shear, q.t_lub_i, q.t_lub_j,
-                               q.lub_coef, q.lub_rate};
+      const LubPairSpans spans{q.i,           q.j,       q.branch,  q.gap,      q.edge,    q.lub_fn, q.f_lub_normal,
+                               q.f_lub_shear, q.t_lub_i, q.t_lub_j, q.lub_coef, q.lub_rate};
       LubricationParams lp = set_.lub;
       lp.dt = w_.dt;
       lubrication_coefficients_pass(lp, w_.p.radius, w_.p.mass, w_.p.inertia, w_.p.body, spans);
@@ -411,9 +426,8 @@ void Simulation::build_schedule() {
   }
   sched_.add("gather", [this] {
     const Pairs& q = w_.pairs;
-    const PairForceTerm terms[] = {{q.f_contact, q.t_contact_i, q.t_contact_j},
-                                   {q.f_lub_normal, {}, {}},
-                                   {q.f_lub_shear, q.t_lub_i, q.t_lub_j}};
+    const PairForceTerm terms[] = {
+        {q.f_contact, q.t_contact_i, q.t_contact_j}, {q.f_lub_normal, {}, {}}, {q.f_lub_shear, q.t_lub_i, q.t_lub_j}};
     gather_forces(q.i, w_.index, std::span(terms, set_.lubrication ? 3 : 1), w_.walls, w_.p.force, w_.p.torque);
   });
   sched_.add("plates", [this] {
@@ -437,8 +451,8 @@ void Simulation::build_schedule() {
       std::ostringstream e;
       const Vec3 f = w_.p.force[bad];
       e << (w_.phase == Phase::prepare ? "preparation" : "shear") << " step " << w_.step << " (t = " << w_.time
-        << " s): particle " << w_.p.id[bad] << " has a non-finite state (force " << f.x << ", " << f.y << ", "
-        << f.z << " N); the time step " << w_.dt << " s may be too large for the enabled physics";
+        << " s): particle " << w_.p.id[bad] << " has a non-finite state (force " << f.x << ", " << f.y << ", " << f.z
+        << " N); the time step " << w_.dt << " s may be too large for the enabled physics";
       throw RunError(e.str());
     }
     for (auto& pl : w_.plates) pl.y += pl.vel.y * w_.dt;
@@ -456,9 +470,15 @@ bool Simulation::prepared() {
   if (std::abs(Ty - set_.normal_stress) > set_.prepare_tol * set_.normal_stress) return false;
   double fsum = 0, csum = 0;
   long nc = 0, nf = 0;
-  for (std::size_t k = 0; k < w_.p.size(); ++k) { fsum += norm(w_.p.force[k]); ++nf; }
+  for (std::size_t k = 0; k < w_.p.size(); ++k) {
+    fsum += norm(w_.p.force[k]);
+    ++nf;
+  }
   for (std::size_t q = 0; q < w_.pairs.size(); ++q)
-    if (w_.pairs.contact[q]) { csum += norm(w_.pairs.f_contact[q]); ++nc; }
+    if (w_.pairs.contact[q]) {
+      csum += norm(w_.pairs.f_contact[q]);
+      ++nc;
+    }
   if (nc == 0) return false;
   return (fsum / nf) / (csum / nc) < set_.prepare_unbalanced;
 }
@@ -522,8 +542,8 @@ void Simulation::observe() {
       {"mu", Ty != 0 ? Tx / Ty : 0},
       {"phi", solid_volume(w_.p.radius) / V},
       // central half of the gap: away from the glued layers and the wall layering
-      {"phi_bulk", solid_volume_in_slab(w_.p.pos, w_.p.radius, w_.plates[0].y + 0.25 * H, w_.plates[1].y - 0.25 * H) /
-                       (0.5 * V)},
+      {"phi_bulk",
+       solid_volume_in_slab(w_.p.pos, w_.p.radius, w_.plates[0].y + 0.25 * H, w_.plates[1].y - 0.25 * H) / (0.5 * V)},
       {"sigma_xy", sc.m[0][1] + si.m[0][1] + sln.m[0][1] + sls.m[0][1]},
       {"sigma_xy_contact", sc.m[0][1]},
       {"sigma_yy_contact", sc.m[1][1]},
@@ -570,7 +590,9 @@ void Simulation::run() {
 
   std::filesystem::create_directories(opt_.out_dir);
   const bool tty = isatty(STDERR_FILENO) && !opt_.quiet;
-  auto say = [&](const std::string& m) { if (!opt_.quiet) std::fprintf(stderr, "%s\n", m.c_str()); };
+  auto say = [&](const std::string& m) {
+    if (!opt_.quiet) std::fprintf(stderr, "%s\n", m.c_str());
+  };
   double shear_wall = 0;
   try {
     RestartData restart;
@@ -604,8 +626,8 @@ void Simulation::run() {
           if (w_.step % 100 == 0 && prepared()) break;
           if (w_.step >= set_.prepare_max_steps)
             throw RunError("preparation did not come to rest within prepare.max_steps = " +
-                           std::to_string(set_.prepare_max_steps) + " steps (T_y = " +
-                           std::to_string(w_.plates[1].force.y / (w_.box.Lx * w_.box.Lz)) + " Pa)");
+                           std::to_string(set_.prepare_max_steps) +
+                           " steps (T_y = " + std::to_string(w_.plates[1].force.y / (w_.box.Lx * w_.box.Lz)) + " Pa)");
           if (tty && std::chrono::duration<double>(clock::now() - last).count() > 1) {
             last = clock::now();
             std::fprintf(stderr, "\rprepare step %ld  T_y %.1f Pa  H %.4f m   ", long(w_.step),
@@ -692,7 +714,8 @@ std::string describe(const Settings& s) {
     << s.dt_limit << "\n"
     << "normal stress: " << s.normal_stress << " Pa, shear rate: " << s.shear_rate << " 1/s, I = " << s.inertial_number
     << ", Iv = " << s.Iv << ", viscosity " << s.viscosity << " Pa s\n";
-  if (s.steps >= 0) o << "shear: " << s.steps << " steps\n";
+  if (s.steps >= 0)
+    o << "shear: " << s.steps << " steps\n";
   else if (s.shear_rate > 0)
     o << "shear: strain " << s.strain << ", about " << std::llround(s.strain / (s.shear_rate * s.dt))
       << " steps after preparation\n";

@@ -39,15 +39,15 @@ struct Settings {
   double normal_stress = 0, shear_rate = 0, inertial_number = 0, Iv = 0, viscosity = 0;
   bool servo = true, initial_profile = true;
   double plate_mass = 0, glue_gap = 0;
-  double strain = 0;          // target strain (when steps < 0)
-  int64_t steps = -1;         // fixed shear steps, or -1
+  double strain = 0;   // target strain (when steps < 0)
+  int64_t steps = -1;  // fixed shear steps, or -1
   double average_from = 0;
   int64_t blocks = 10, observe_interval = 200, snapshot_interval = 20000, threads = 0, pairs_interval = 0;
   bool progress = true;
   // lubrication
   bool lubrication = false;
   LubricationParams lub;
-  bool triangulation = false;      // pairs from the regular triangulation (else the cut-off)
+  bool triangulation = false;  // pairs from the regular triangulation (else the cut-off)
   double tri_rebuild_displacement = 0;
   int64_t tri_rebuild_interval = 0;
   double lub_step_factor = 0.2, dt_lub = 0;
@@ -74,10 +74,10 @@ struct World {
   double ref_strain = 0;      // strain at the last neighbour build
   std::vector<double> lub_D;  // per particle: largest viscous rate (lubrication)
   Phase phase = Phase::prepare;
-  int64_t step = 0;           // steps in the current phase
+  int64_t step = 0;  // steps in the current phase
   int64_t prepare_steps = 0;
   double time = 0, strain = 0, dt = 0;
-  double plate_speed = 0;     // V: plates move at -V/2 and +V/2 in x
+  double plate_speed = 0;  // V: plates move at -V/2 and +V/2 in x
   int64_t neighbour_builds = 0;
   int64_t triangulation_builds = 0;
   double triangulation_seconds = 0;  // wall time in the triangulation (inside the neighbours system)
@@ -86,7 +86,7 @@ struct World {
 struct RunOptions {
   std::string out_dir = "out";
   int threads = 0;
-  std::string restart;        // run.h5 to continue from
+  std::string restart;  // run.h5 to continue from
   bool quiet = false;
 };
 
@@ -100,16 +100,16 @@ class Simulation {
   // Runs the whole scene; throws RunError or SceneError. Writes outputs even on failure.
   void run();
   // Single pieces, for tests and benchmarks.
-  void setup_particles();            // generate or load, size the box, then derive_from_particles
-  void derive_from_particles();      // dt, shear rate and the schedule from the particles
-  void step();                        // one time step of the current phase
-  void begin_shear();                 // glue layers, start plates
-  bool prepared();                    // at-rest test of the confinement
+  void setup_particles();        // generate or load, size the box, then derive_from_particles
+  void derive_from_particles();  // dt, shear rate and the schedule from the particles
+  void step();                   // one time step of the current phase
+  void begin_shear();            // glue layers, start plates
+  bool prepared();               // at-rest test of the confinement
   World& world() { return w_; }
   const Settings& settings() const { return set_; }
   const Observables& observables() const { return obs_; }
   const Schedule& schedule() const { return sched_; }
-  void observe();                     // record one row of observables
+  void observe();  // record one row of observables
   std::map<std::string, double> timings() const;
 
  private:

@@ -20,7 +20,11 @@ const double* flat(const std::vector<Vec3>& v) { return v.empty() ? nullptr : &v
 
 void write_vec3(hid_t g, const std::string& name, const std::vector<Vec3>& v) {
   std::vector<double> buf(v.size() * 3);
-  for (std::size_t k = 0; k < v.size(); ++k) { buf[3 * k] = v[k].x; buf[3 * k + 1] = v[k].y; buf[3 * k + 2] = v[k].z; }
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    buf[3 * k] = v[k].x;
+    buf[3 * k + 1] = v[k].y;
+    buf[3 * k + 2] = v[k].z;
+  }
   h5::write(g, name, {hsize_t(v.size()), 3}, buf.data());
 }
 
@@ -45,8 +49,7 @@ std::vector<T> read_ints(hid_t g, const std::string& name) {
 
 }  // namespace
 
-RunFile::RunFile(const std::string& path, const std::string& scene_toml, const std::string& scene_name)
-    : path_(path) {
+RunFile::RunFile(const std::string& path, const std::string& scene_toml, const std::string& scene_name) : path_(path) {
   file_ = h5::create_file(path);
   {
     auto h = h5::group(file_.id(), "/h5md");
@@ -124,7 +127,8 @@ void RunFile::snapshot(const World& w) {
   h5::attr(r.id(), "Lz", w.box.Lz);
   std::vector<double> plates;
   for (const auto& pl : w.plates)
-    for (double v : {pl.y, pl.vel.x, pl.vel.y, pl.vel.z, pl.mass, pl.force.x, pl.force.y, pl.force.z}) plates.push_back(v);
+    for (double v : {pl.y, pl.vel.x, pl.vel.y, pl.vel.z, pl.mass, pl.force.x, pl.force.y, pl.force.z})
+      plates.push_back(v);
   h5::write(r.id(), "plates", {2, 8}, plates.data());
   write_vec3(r.id(), "pos", p.pos);
   write_vec3(r.id(), "vel", p.vel);
@@ -199,8 +203,9 @@ void RunFile::pairs_frame(const World& w) {
   h5::attr(g.id(), "step", w.step);
   h5::attr(g.id(), "time", w.time);
   h5::attr(g.id(), "strain", w.strain);
-  h5::attr(g.id(), "box_edges", std::to_string(w.box.Lx) + " " + std::to_string(w.plates[1].y - w.plates[0].y) + " " +
-                                    std::to_string(w.box.Lz));
+  h5::attr(
+      g.id(), "box_edges",
+      std::to_string(w.box.Lx) + " " + std::to_string(w.plates[1].y - w.plates[0].y) + " " + std::to_string(w.box.Lz));
   const hsize_t m = gap.size();
   h5::write(g.id(), "id_i", {m}, ids[0].data());
   h5::write(g.id(), "id_j", {m}, ids[1].data());
@@ -274,8 +279,12 @@ RestartData load_restart(const std::string& path, World& w) {
     const std::size_t m = q.i.size();
     q.edge = read_ints<uint8_t>(r.id(), "pair_edge");
     q.lub_fn = h5::read_double(r.id(), "pair_lub_fn");
-    q.f_lub_normal.assign(m, {}); q.f_lub_shear.assign(m, {}); q.t_lub_i.assign(m, {}); q.t_lub_j.assign(m, {});
-    q.lub_coef.assign(4 * m, 0); q.lub_rate.assign(m, 0);
+    q.f_lub_normal.assign(m, {});
+    q.f_lub_shear.assign(m, {});
+    q.t_lub_i.assign(m, {});
+    q.t_lub_j.assign(m, {});
+    q.lub_coef.assign(4 * m, 0);
+    q.lub_rate.assign(m, 0);
   }
   for (int k = 0; k < 2; ++k) {
     const std::string s = std::to_string(k);

@@ -32,7 +32,12 @@ class RunFile {
   h5::Handle file_;
   std::map<std::string, h5::Series> observables_;
   std::map<std::string, h5::Series> frames_;
-  struct Pending { std::string name; int64_t step; double time; double value; };
+  struct Pending {
+    std::string name;
+    int64_t step;
+    double time;
+    double value;
+  };
   std::vector<Pending> pending_;
   long pair_frames_ = 0;
 };

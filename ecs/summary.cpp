@@ -45,10 +45,16 @@ std::string num(double v) {
 std::string str(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\', out += c;
-    else if (c == '\n') out += "\\n";
-    else if (static_cast<unsigned char>(c) < 0x20) { char b[8]; std::snprintf(b, sizeof b, "\\u%04x", c); out += b; }
-    else out += c;
+    if (c == '"' || c == '\\')
+      out += '\\', out += c;
+    else if (c == '\n')
+      out += "\\n";
+    else if (static_cast<unsigned char>(c) < 0x20) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", c);
+      out += b;
+    } else
+      out += c;
   }
   return out + "\"";
 }
@@ -69,7 +75,8 @@ void write_summary_json(const std::string& path, const SummaryInput& in) {
   put("dt_limit", str(s.dt_limit));
   put("wall_seconds", num(in.shear_wall_seconds));
   put("particle_steps_per_second",
-      num(in.shear_wall_seconds > 0 ? double(in.shear_steps_timed) * double(in.particles) / in.shear_wall_seconds : NAN));
+      num(in.shear_wall_seconds > 0 ? double(in.shear_steps_timed) * double(in.particles) / in.shear_wall_seconds
+                                    : NAN));
   put("threads", std::to_string(in.threads));
   const bool have = o.values.count("strain") && !o.values.at("strain").empty();
   put("strain", num(have ? o["strain"].back() : 0.0));

@@ -62,11 +62,11 @@ struct Pairs {
   std::vector<Vec3> t_contact_j;  // contact torque on j
   std::vector<uint8_t> contact;   // 1 while h < eps
   // Lubrication components (sized only when a scene enables lubrication)
-  std::vector<uint8_t> edge;      // 1: lubricated pair (triangulation edge, or any pair with the cut-off)
-  std::vector<double> lub_fn;     // Maxwell normal force state (>0 repulsive)
+  std::vector<uint8_t> edge;   // 1: lubricated pair (triangulation edge, or any pair with the cut-off)
+  std::vector<double> lub_fn;  // Maxwell normal force state (>0 repulsive)
   std::vector<Vec3> f_lub_normal, f_lub_shear, t_lub_i, t_lub_j;
-  std::vector<double> lub_coef;   // 4 per pair
-  std::vector<double> lub_rate;   // 1 per pair: largest viscous rate lambda_p
+  std::vector<double> lub_coef;  // 4 per pair
+  std::vector<double> lub_rate;  // 1 per pair: largest viscous rate lambda_p
   bool lubricated = false;
   std::size_t size() const { return i.size(); }
   void resize(std::size_t n);
@@ -100,9 +100,9 @@ struct WallContacts {
 // A plate: a plane at height y with its glued first layer moving rigidly with it.
 struct Plate {
   double y = 0;
-  Vec3 vel;           // plate velocity (x prescribed, y from the servo for the top plate)
-  double mass = 0;    // plate plus glued particles (servo inertia)
-  Vec3 force;         // force on the plate body from the free particles (last step)
+  Vec3 vel;         // plate velocity (x prescribed, y from the servo for the top plate)
+  double mass = 0;  // plate plus glued particles (servo inertia)
+  Vec3 force;       // force on the plate body from the free particles (last step)
 };
 
 }  // namespace densus

@@ -39,8 +39,10 @@ TriangulationEdges triangulation_edges(const Box& box, std::span<const Vec3> pos
       for (int sz = -1; sz <= 1; ++sz) {
         const double x = p.x + sx * box.Lx, z = p.z + sz * box.Lz;
         const bool near = x > -margin && x < box.Lx + margin && z > -margin && z < box.Lz + margin;
-        if (sx == 0 && sz == 0) pts.push_back({WP(P(x, p.y, z), w), k});
-        else if (near) pts.push_back({WP(P(x, p.y, z), w), k + n * (++image)});
+        if (sx == 0 && sz == 0)
+          pts.push_back({WP(P(x, p.y, z), w), k});
+        else if (near)
+          pts.push_back({WP(P(x, p.y, z), w), k + n * (++image)});
       }
   }
   // Plates: spheres of radius R >> L touching the plate planes from outside (sagitta L^2 / 2R ~ L/2000).
@@ -63,10 +65,10 @@ TriangulationEdges triangulation_edges(const Box& box, std::span<const Vec3> pos
     rt.finite_adjacent_vertices(v, std::back_inserter(adjacent));
     for (const auto& u : adjacent) {
       const int64_t b = u->info();
-      if (b < 0) continue;                 // sphere-plate edges: the glued layers carry the plates
-      if (b < n && b < a) continue;        // a real-real edge is reported from its lower end
+      if (b < 0) continue;           // sphere-plate edges: the glued layers carry the plates
+      if (b < n && b < a) continue;  // a real-real edge is reported from its lower end
       const uint32_t pa = uint32_t(a), pb = uint32_t(b % n);
-      if (pa == pb) continue;              // a sphere and its own image (tiny boxes)
+      if (pa == pb) continue;  // a sphere and its own image (tiny boxes)
       edges.emplace_back(std::min(pa, pb), std::max(pa, pb));
     }
   }
@@ -74,7 +76,10 @@ TriangulationEdges triangulation_edges(const Box& box, std::span<const Vec3> pos
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   out.i.reserve(edges.size());
   out.j.reserve(edges.size());
-  for (const auto& [a, b] : edges) { out.i.push_back(a); out.j.push_back(b); }
+  for (const auto& [a, b] : edges) {
+    out.i.push_back(a);
+    out.j.push_back(b);
+  }
   return out;
 }
 

@@ -104,7 +104,10 @@ PairCandidates find_pairs_cells(const Box& box, std::span<const Vec3> pos, std::
   out.j.resize(count[n]);
   tbb::parallel_for(std::size_t(0), n, [&](std::size_t a) {
     uint32_t at = count[a];
-    visit(a, [&](uint32_t b) { out.i[at] = uint32_t(a); out.j[at++] = b; });
+    visit(a, [&](uint32_t b) {
+      out.i[at] = uint32_t(a);
+      out.j[at++] = b;
+    });
     std::sort(out.j.begin() + count[a], out.j.begin() + count[a + 1]);
   });
   return out;

@@ -4,9 +4,9 @@
 
 namespace densus {
 
-void ContactEvaluator::operator()(const Vec3& l, double ri, double rj, const Vec3& vi, const Vec3& vj,
-                                  const Vec3& wi, const Vec3& wj, Vec3& spring, Vec3& normal,
-                                  uint8_t& contact, double& gap, Vec3& f, Vec3& ti, Vec3& tj) const {
+void ContactEvaluator::operator()(const Vec3& l, double ri, double rj, const Vec3& vi, const Vec3& vj, const Vec3& wi,
+                                  const Vec3& wj, Vec3& spring, Vec3& normal, uint8_t& contact, double& gap, Vec3& f,
+                                  Vec3& ti, Vec3& tj) const {
   const double d = norm(l);
   const Vec3 n = l / d;
   const double h = d - ri - rj;
@@ -52,9 +52,9 @@ void ContactEvaluator::operator()(const Vec3& l, double ri, double rj, const Vec
   tj = t * bj;
 }
 
-void contact_forces(const Box& box, const ContactParams& par, std::span<const Vec3> pos,
-                    std::span<const Vec3> vel, std::span<const Vec3> omega, std::span<const double> radius,
-                    std::span<const uint8_t> body, const ContactPairSpans& p) {
+void contact_forces(const Box& box, const ContactParams& par, std::span<const Vec3> pos, std::span<const Vec3> vel,
+                    std::span<const Vec3> omega, std::span<const double> radius, std::span<const uint8_t> body,
+                    const ContactPairSpans& p) {
   const ContactEvaluator eval{par};
   tbb::parallel_for(std::size_t(0), p.i.size(), [&](std::size_t k) {
     const uint32_t a = p.i[k], b = p.j[k];
@@ -67,8 +67,8 @@ void contact_forces(const Box& box, const ContactParams& par, std::span<const Ve
       p.spring[k] = p.force[k] = p.torque_i[k] = p.torque_j[k] = {};
       return;
     }
-    eval(l, radius[a], radius[b], vel[a], vel[b], omega[a], omega[b], p.spring[k], p.normal[k], p.contact[k],
-         p.gap[k], p.force[k], p.torque_i[k], p.torque_j[k]);
+    eval(l, radius[a], radius[b], vel[a], vel[b], omega[a], omega[b], p.spring[k], p.normal[k], p.contact[k], p.gap[k],
+         p.force[k], p.torque_i[k], p.torque_j[k]);
   });
 }
 

@@ -37,13 +37,12 @@ inline double pair_stiffness(double kn_over_r, double ri, double rj) { return kn
 // One pair: the evaluator. Updates the spring state and writes force on i and torques.
 struct ContactEvaluator {
   ContactParams par;
-  void operator()(const Vec3& l, double ri, double rj, const Vec3& vi, const Vec3& vj, const Vec3& wi,
-                  const Vec3& wj, Vec3& spring, Vec3& normal, uint8_t& contact, double& gap, Vec3& f,
-                  Vec3& ti, Vec3& tj) const;
+  void operator()(const Vec3& l, double ri, double rj, const Vec3& vi, const Vec3& vj, const Vec3& wi, const Vec3& wj,
+                  Vec3& spring, Vec3& normal, uint8_t& contact, double& gap, Vec3& f, Vec3& ti, Vec3& tj) const;
 };
 
-void contact_forces(const Box& box, const ContactParams& par, std::span<const Vec3> pos,
-                    std::span<const Vec3> vel, std::span<const Vec3> omega, std::span<const double> radius,
-                    std::span<const uint8_t> body, const ContactPairSpans& pairs);
+void contact_forces(const Box& box, const ContactParams& par, std::span<const Vec3> pos, std::span<const Vec3> vel,
+                    std::span<const Vec3> omega, std::span<const double> radius, std::span<const uint8_t> body,
+                    const ContactPairSpans& pairs);
 
 }  // namespace densus

@@ -6,9 +6,8 @@
 
 namespace densus {
 
-void gather_forces(std::span<const uint32_t> pair_i, const PairIndex& index,
-                   std::span<const PairForceTerm> terms, const WallContacts& walls, std::span<Vec3> force,
-                   std::span<Vec3> torque) {
+void gather_forces(std::span<const uint32_t> pair_i, const PairIndex& index, std::span<const PairForceTerm> terms,
+                   const WallContacts& walls, std::span<Vec3> force, std::span<Vec3> torque) {
   tbb::parallel_for(std::size_t(0), force.size(), [&](std::size_t k) {
     Vec3 f = walls.force[0][k] + walls.force[1][k];
     Vec3 t = walls.torque[0][k] + walls.torque[1][k];

@@ -13,9 +13,8 @@ struct PairForceTerm {
 };
 
 // force_k = sum of the terms over k's pairs (in the CSR order) plus the plate contacts.
-void gather_forces(std::span<const uint32_t> pair_i, const PairIndex& index,
-                   std::span<const PairForceTerm> terms, const WallContacts& walls, std::span<Vec3> force,
-                   std::span<Vec3> torque);
+void gather_forces(std::span<const uint32_t> pair_i, const PairIndex& index, std::span<const PairForceTerm> terms,
+                   const WallContacts& walls, std::span<Vec3> force, std::span<Vec3> torque);
 
 struct IntegrateParams {
   double dt = 1e-4;

@@ -37,9 +37,9 @@ double pair_viscous_rate(const LubricationParams& par, const LubCoefficients& c,
          (par.viscoelastic ? 0.0 : c.nu_n * (1 / mi + 1 / mj));
 }
 
-void lubrication_coefficients_pass(const LubricationParams& par, std::span<const double> radius, std::span<const double> mass,
-                                   std::span<const double> inertia, std::span<const uint8_t> body,
-                                   const LubPairSpans& p) {
+void lubrication_coefficients_pass(const LubricationParams& par, std::span<const double> radius,
+                                   std::span<const double> mass, std::span<const double> inertia,
+                                   std::span<const uint8_t> body, const LubPairSpans& p) {
   tbb::parallel_for(std::size_t(0), p.i.size(), [&](std::size_t k) {
     const uint32_t a = p.i[k], b = p.j[k];
     double* c = &p.coef[4 * k];
@@ -53,7 +53,10 @@ void lubrication_coefficients_pass(const LubricationParams& par, std::span<const
       return;
     }
     const LubCoefficients lc = lubrication_coefficients(par, h, am);
-    c[0] = lc.nu_n; c[1] = lc.nu_s; c[2] = lc.nu_r; c[3] = lc.nu_t;
+    c[0] = lc.nu_n;
+    c[1] = lc.nu_s;
+    c[2] = lc.nu_r;
+    c[3] = lc.nu_t;
     r = pair_viscous_rate(par, lc, mass[a], inertia[a], ra + 0.5 * h, mass[b], inertia[b], rb + 0.5 * h);
   });
 }
@@ -66,8 +69,9 @@ void lubrication_rates(const PairIndex& index, std::span<const double> rate, std
   });
 }
 
-void lubrication_forces(const LubricationParams& par, std::span<const Vec3> vel, std::span<const Vec3> omega, std::span<const double> radius,
-                        std::span<const uint8_t> body, std::span<const double> D, const LubPairSpans& p) {
+void lubrication_forces(const LubricationParams& par, std::span<const Vec3> vel, std::span<const Vec3> omega,
+                        std::span<const double> radius, std::span<const uint8_t> body, std::span<const double> D,
+                        const LubPairSpans& p) {
   tbb::parallel_for(std::size_t(0), p.i.size(), [&](std::size_t k) {
     const uint32_t a = p.i[k], b = p.j[k];
     const double* c = &p.coef[4 * k];

@@ -16,14 +16,14 @@
 // exact wherever the surfaces are apart. The ln(a/h) terms are clipped at h = a (they would change sign and
 // inject energy beyond it). "shift" evaluates at max(h, 0) + eps instead (the authors' code).
 // Stiff viscous terms: the shear, rolling and twisting forces (and the normal one without the Maxwell
-// element) are scaled by phi(x) = 1 / (1 + x^2/4), x = dt max(S_i, S_j). lambda_p is the largest rate of pair p's viscous
-// terms in mass-weighted velocities (shear: nu_s (1/m_i + b_i^2/I_i + 1/m_j + b_j^2/I_j), rolling and
-// twisting: nu (1/I_i + 1/I_j), viscous normal: nu_n (1/m_i + 1/m_j)), and S_k = sum of lambda_p over
-// k's pairs bounds the largest rate of the whole viscous system on k (u'Au <= sum_k |u_k|^2 S_k). As phi
-// decreases and max(S_i, S_j) >= S_k at both ends, dt lambda_max(scaled) <= max_x x phi(x) = 1 < 2 (the
-// explicit limit) for any viscosity and gap: the step stays stable; the forces keep action-reaction,
-// frame invariance and dissipativity, and are exact to O((dt S)^2) (1 - phi = 2 % at dt S = 0.3).
-// The run reports the max and mean of dt S so the accuracy can be judged (lubrication.step_factor).
+// element) are scaled by phi(x) = 1 / (1 + x^2/4), x = dt max(S_i, S_j). lambda_p is the largest rate of pair p's
+// viscous terms in mass-weighted velocities (shear: nu_s (1/m_i + b_i^2/I_i + 1/m_j + b_j^2/I_j), rolling and twisting:
+// nu (1/I_i + 1/I_j), viscous normal: nu_n (1/m_i + 1/m_j)), and S_k = sum of lambda_p over k's pairs bounds the
+// largest rate of the whole viscous system on k (u'Au <= sum_k |u_k|^2 S_k). As phi decreases and max(S_i, S_j) >= S_k
+// at both ends, dt lambda_max(scaled) <= max_x x phi(x) = 1 < 2 (the explicit limit) for any viscosity and gap: the
+// step stays stable; the forces keep action-reaction, frame invariance and dissipativity, and are exact to O((dt S)^2)
+// (1 - phi = 2 % at dt S = 0.3). The run reports the max and mean of dt S so the accuracy can be judged
+// (lubrication.step_factor).
 #pragma once
 #include <span>
 
@@ -35,11 +35,11 @@ struct LubricationParams {
   double viscosity = 0;
   bool normal = true, shear = true, rolling = true, twisting = true;
   bool viscoelastic = true;
-  bool shift = false;         // regularisation: false "max", true "shift"
-  double roughness = 0.035;   // eps / a
+  bool shift = false;        // regularisation: false "max", true "shift"
+  double roughness = 0.035;  // eps / a
   double rolling_prefactor = 0.15;
   double kn_over_r = 5e5;
-  double cutoff = -1;         // >= 0: only pairs with h < cutoff * a (pairs = "cutoff")
+  double cutoff = -1;  // >= 0: only pairs with h < cutoff * a (pairs = "cutoff")
   double dt = 1e-4;
 };
 
@@ -52,13 +52,13 @@ LubCoefficients lubrication_coefficients(const LubricationParams& par, double h,
 
 struct LubPairSpans {
   std::span<const uint32_t> i, j;
-  std::span<const Vec3> branch;   // l = x_j - x_i and the gap of this step (written by the contact kernel)
+  std::span<const Vec3> branch;  // l = x_j - x_i and the gap of this step (written by the contact kernel)
   std::span<const double> gap;
   std::span<const uint8_t> edge;  // 1: the pair is lubricated (triangulation edge or inside the cut-off)
   std::span<double> fn_state;     // Maxwell normal force (>0 repulsive), carried across steps and rebuilds
   std::span<Vec3> f_normal, f_shear, torque_i, torque_j;
-  std::span<double> coef;         // 4 per pair: nu_n, nu_s, nu_r, nu_t of this step
-  std::span<double> rate;         // 1 per pair: lambda_p, the largest rate of its viscous terms
+  std::span<double> coef;  // 4 per pair: nu_n, nu_s, nu_r, nu_t of this step
+  std::span<double> rate;  // 1 per pair: lambda_p, the largest rate of its viscous terms
 };
 
 // lambda_p of one pair (see above), from its coefficients and the two spheres' inertia.
@@ -66,13 +66,14 @@ double pair_viscous_rate(const LubricationParams& par, const LubCoefficients& c,
                          double mj, double Ij, double bj);
 
 // Pass 1 (pairs): coefficients and the pair's damping contributions.
-void lubrication_coefficients_pass(const LubricationParams& par, std::span<const double> radius, std::span<const double> mass,
-                                   std::span<const double> inertia, std::span<const uint8_t> body,
-                                   const LubPairSpans& p);
+void lubrication_coefficients_pass(const LubricationParams& par, std::span<const double> radius,
+                                   std::span<const double> mass, std::span<const double> inertia,
+                                   std::span<const uint8_t> body, const LubPairSpans& p);
 // Pass 2 (particles): S_k = sum of lambda_p over k's pairs, through the CSR index.
 void lubrication_rates(const PairIndex& index, std::span<const double> rate, std::span<double> S);
 // Pass 3 (pairs): forces and torques.
-void lubrication_forces(const LubricationParams& par, std::span<const Vec3> vel, std::span<const Vec3> omega, std::span<const double> radius,
-                        std::span<const uint8_t> body, std::span<const double> D, const LubPairSpans& p);
+void lubrication_forces(const LubricationParams& par, std::span<const Vec3> vel, std::span<const Vec3> omega,
+                        std::span<const double> radius, std::span<const uint8_t> body, std::span<const double> D,
+                        const LubPairSpans& p);
 
 }  // namespace densus

@@ -47,7 +47,10 @@ std::vector<Vec3> random_loose_packing(uint64_t seed, const std::vector<double>&
             if (y < 0 || y >= ny) continue;
             for (uint32_t o : grid[cell_index((ix + dx + nx) % nx, y, (iz + dz + nz) % nz)]) {
               const double reach = r + radii[o];
-              if (norm2(box.min_image(pos[o] - p)) < reach * reach) { free = false; break; }
+              if (norm2(box.min_image(pos[o] - p)) < reach * reach) {
+                free = false;
+                break;
+              }
             }
           }
       if (free) {

@@ -24,8 +24,10 @@ void glue_layers(std::span<const Vec3> pos, std::span<const double> radius, std:
     if (glue_gap < 0) continue;
     const double hb = pos[k].y - plates[0].y - radius[k];
     const double ht = plates[1].y - pos[k].y - radius[k];
-    if (hb < glue_gap * radius[k]) body[k] = uint8_t(Body::bottom);
-    else if (ht < glue_gap * radius[k]) body[k] = uint8_t(Body::top);
+    if (hb < glue_gap * radius[k])
+      body[k] = uint8_t(Body::bottom);
+    else if (ht < glue_gap * radius[k])
+      body[k] = uint8_t(Body::top);
     if (body[k] != uint8_t(Body::free)) glued_mass[body[k] - 1] += mass[k];
   }
 }

@@ -14,16 +14,19 @@ namespace densus {
 struct Mat3 {
   double m[3][3] = {};
   Mat3& operator+=(const Mat3& o) {
-    for (int a = 0; a < 3; ++a) for (int b = 0; b < 3; ++b) m[a][b] += o.m[a][b];
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) m[a][b] += o.m[a][b];
     return *this;
   }
   Mat3 operator*(double s) const {
     Mat3 r = *this;
-    for (auto& row : r.m) for (double& v : row) v *= s;
+    for (auto& row : r.m)
+      for (double& v : row) v *= s;
     return r;
   }
   void add_outer(const Vec3& f, const Vec3& l) {
-    for (int a = 0; a < 3; ++a) for (int b = 0; b < 3; ++b) m[a][b] += f[a] * l[b];
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) m[a][b] += f[a] * l[b];
   }
 };
 

@@ -4,9 +4,9 @@
 
 namespace densus {
 
-void wall_forces(const ContactParams& par, const Plate plates[2], std::span<const Vec3> pos,
-                 std::span<const Vec3> vel, std::span<const Vec3> omega, std::span<const double> radius,
-                 std::span<const uint8_t> body, WallContacts& walls) {
+void wall_forces(const ContactParams& par, const Plate plates[2], std::span<const Vec3> pos, std::span<const Vec3> vel,
+                 std::span<const Vec3> omega, std::span<const double> radius, std::span<const uint8_t> body,
+                 WallContacts& walls) {
   tbb::parallel_for(std::size_t(0), pos.size(), [&](std::size_t k) {
     for (int w = 0; w < 2; ++w) {
       const double r = radius[k];

@@ -9,8 +9,8 @@
 
 namespace densus {
 
-void wall_forces(const ContactParams& par, const Plate plates[2], std::span<const Vec3> pos,
-                 std::span<const Vec3> vel, std::span<const Vec3> omega, std::span<const double> radius,
-                 std::span<const uint8_t> body, WallContacts& walls);
+void wall_forces(const ContactParams& par, const Plate plates[2], std::span<const Vec3> pos, std::span<const Vec3> vel,
+                 std::span<const Vec3> omega, std::span<const double> radius, std::span<const uint8_t> body,
+                 WallContacts& walls);
 
 }  // namespace densus

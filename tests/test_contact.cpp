@@ -25,7 +25,8 @@ Collision collide(double r1, double r2, double v, double dt_fraction) {
   const double tc = M_PI * std::sqrt(mstar / kn);
   char text[1024];
   std::snprintf(text, sizeof text,
-                "[particles]\ndensity = %g\ninline = [[1.0, 1.0, 1.0, %.17g, %.17g, 0, 0], [%.17g, 1.0, 1.0, %.17g, %.17g, 0, 0]]\n"
+                "[particles]\ndensity = %g\ninline = [[1.0, 1.0, 1.0, %.17g, %.17g, 0, 0], [%.17g, 1.0, 1.0, %.17g, "
+                "%.17g, 0, 0]]\n"
                 "[box]\nlength_x = 4.0\nlength_z = 4.0\nheight = 2.0\n"
                 "[contact]\nstiffness_over_radius = %g\nroughness = %g\n"
                 "[prepare]\nenabled = false\n[shear]\nservo = false\nshear_rate = 0.0\nglue_gap = -1.0\n"
@@ -105,8 +106,7 @@ TEST(Contact, PairSlidingReachesCoulomb) {
   Vec3 spring, normal{1, 0, 0}, f, ti, tj;
   uint8_t contact = 0;
   double gap = 0;
-  for (int k = 0; k < 3000; ++k)
-    eval(l, r, r, {0, 0, 0}, {0, 0.5, 0}, {}, {}, spring, normal, contact, gap, f, ti, tj);
+  for (int k = 0; k < 3000; ++k) eval(l, r, r, {0, 0, 0}, {0, 0.5, 0}, {}, {}, spring, normal, contact, gap, f, ti, tj);
   const double fn = pair_stiffness(par.kn_over_r, r, r) * (eps - h);
   EXPECT_NEAR(f.x, -fn, 1e-12 * fn);
   EXPECT_NEAR(f.y, par.tan_phi * fn, 1e-12 * fn);  // j slides +y past i: i is dragged +y

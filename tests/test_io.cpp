@@ -88,10 +88,11 @@ TEST(IO, SnapshotRoundTripAndH5mdLayout) {
   std::ifstream js(dir + "/summary.json");
   std::stringstream buf;
   buf << js.rdbuf();
-  for (const char* key : {"scene", "particles", "steps", "dt", "wall_seconds", "particle_steps_per_second", "threads",
-                          "strain", "Iv", "I", "normal_stress", "shear_rate", "viscosity", "mu", "mu_err", "phi",
-                          "phi_err", "mu_contact", "mu_lub_normal", "mu_lub_shear", "mu_fluid", "mu_inertial",
-                          "sigma_xy_over_Tx"})
+  for (const char* key :
+       {"scene",         "particles",    "steps",    "dt",          "wall_seconds",    "particle_steps_per_second",
+        "threads",       "strain",       "Iv",       "I",           "normal_stress",   "shear_rate",
+        "viscosity",     "mu",           "mu_err",   "phi",         "phi_err",         "mu_contact",
+        "mu_lub_normal", "mu_lub_shear", "mu_fluid", "mu_inertial", "sigma_xy_over_Tx"})
     EXPECT_NE(buf.str().find(std::string("\"") + key + "\":"), std::string::npos) << key;
 }
 
@@ -104,8 +105,9 @@ TEST(IO, ParticlesFromH5mdAndCsv) {
   Simulation first(load_scene_text(small_scene, "small.toml"), opt);
   first.run();
   // Start a new run from the last frame of the first: same spheres, same box.
-  Simulation next(load_scene_text("[particles]\nfile = \"" + dir + "/run.h5\"\n[prepare]\nenabled = false\n", "from_h5.toml"),
-                  RunOptions{});
+  Simulation next(
+      load_scene_text("[particles]\nfile = \"" + dir + "/run.h5\"\n[prepare]\nenabled = false\n", "from_h5.toml"),
+      RunOptions{});
   next.setup_particles();
   const World& a = first.world();
   const World& b = next.world();
@@ -120,15 +122,17 @@ TEST(IO, ParticlesFromH5mdAndCsv) {
   // CSV with a header line, a comment and a bad row.
   const std::string csv = dir + "/p.csv";
   std::ofstream(csv) << "x,y,z,r\n# two spheres\n0.1,0.2,0.3,0.05\n0.3,0.2,0.3,0.05,1,0,0\n";
-  Simulation c(load_scene_text("[particles]\nfile = \"" + csv + "\"\n[box]\nlength_x = 1.0\nheight = 1.0\n", "csv.toml"),
-               RunOptions{});
+  Simulation c(
+      load_scene_text("[particles]\nfile = \"" + csv + "\"\n[box]\nlength_x = 1.0\nheight = 1.0\n", "csv.toml"),
+      RunOptions{});
   c.setup_particles();
   EXPECT_EQ(c.world().p.size(), 2u);
   EXPECT_EQ(c.world().p.vel[1].x, 1.0);
   std::ofstream(csv) << "0.1,0.2,0.3,0.05\n0.3,0.2,zz,0.05\n";
   try {
-    Simulation d(load_scene_text("[particles]\nfile = \"" + csv + "\"\n[box]\nlength_x = 1.0\nheight = 1.0\n", "csv.toml"),
-                 RunOptions{});
+    Simulation d(
+        load_scene_text("[particles]\nfile = \"" + csv + "\"\n[box]\nlength_x = 1.0\nheight = 1.0\n", "csv.toml"),
+        RunOptions{});
     d.setup_particles();
     FAIL();
   } catch (const SceneError& e) {

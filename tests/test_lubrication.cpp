@@ -24,15 +24,22 @@ struct Cluster {
   std::vector<double> D;
 
   void add(Vec3 p, double r, Vec3 v = {}, Vec3 w = {}) {
-    pos.push_back(p); vel.push_back(v); omega.push_back(w); radius.push_back(r);
-    mass.push_back(4.0 / 3.0 * M_PI * 2500 * r * r * r); inertia.push_back(0.4 * mass.back() * r * r);
+    pos.push_back(p);
+    vel.push_back(v);
+    omega.push_back(w);
+    radius.push_back(r);
+    mass.push_back(4.0 / 3.0 * M_PI * 2500 * r * r * r);
+    inertia.push_back(0.4 * mass.back() * r * r);
     body.push_back(0);
   }
   void all_pairs() {
     pairs.lubricated = true;
     std::vector<uint32_t> i, j;
     for (uint32_t a = 0; a < pos.size(); ++a)
-      for (uint32_t b = a + 1; b < pos.size(); ++b) { i.push_back(a); j.push_back(b); }
+      for (uint32_t b = a + 1; b < pos.size(); ++b) {
+        i.push_back(a);
+        j.push_back(b);
+      }
     rebuild_pairs(pairs, std::move(i), std::move(j));
     std::fill(pairs.edge.begin(), pairs.edge.end(), 1);
     index.build(pairs.i, pairs.j, pos.size());
@@ -43,8 +50,9 @@ struct Cluster {
       pairs.branch[q] = box.min_image(pos[pairs.j[q]] - pos[pairs.i[q]]);
       pairs.gap[q] = norm(pairs.branch[q]) - radius[pairs.i[q]] - radius[pairs.j[q]];
     }
-    const LubPairSpans s{pairs.i, pairs.j, pairs.branch, pairs.gap, pairs.edge, pairs.lub_fn, pairs.f_lub_normal, pairs.f_lub_shear,
-                         pairs.t_lub_i, pairs.t_lub_j, pairs.lub_coef, pairs.lub_rate};
+    const LubPairSpans s{pairs.i,       pairs.j,       pairs.branch,       pairs.gap,
+                         pairs.edge,    pairs.lub_fn,  pairs.f_lub_normal, pairs.f_lub_shear,
+                         pairs.t_lub_i, pairs.t_lub_j, pairs.lub_coef,     pairs.lub_rate};
     lubrication_coefficients_pass(par, radius, mass, inertia, body, s);
     lubrication_rates(index, pairs.lub_rate, D);
     lubrication_forces(par, vel, omega, radius, body, D, s);
@@ -55,8 +63,10 @@ struct Cluster {
     T.assign(pos.size(), {});
     for (std::size_t q = 0; q < pairs.size(); ++q) {
       const Vec3 f = pairs.f_lub_normal[q] + pairs.f_lub_shear[q];
-      F[pairs.i[q]] += f; F[pairs.j[q]] -= f;
-      T[pairs.i[q]] += pairs.t_lub_i[q]; T[pairs.j[q]] += pairs.t_lub_j[q];
+      F[pairs.i[q]] += f;
+      F[pairs.j[q]] -= f;
+      T[pairs.i[q]] += pairs.t_lub_i[q];
+      T[pairs.j[q]] += pairs.t_lub_j[q];
     }
   }
 };
@@ -69,7 +79,9 @@ LubricationParams viscous(double eta) {
   return p;
 }
 
-Vec3 random_vec(SplitMix64& g, double s) { return Vec3{g.uniform() - 0.5, g.uniform() - 0.5, g.uniform() - 0.5} * (2 * s); }
+Vec3 random_vec(SplitMix64& g, double s) {
+  return Vec3{g.uniform() - 0.5, g.uniform() - 0.5, g.uniform() - 0.5} * (2 * s);
+}
 
 }  // namespace
 
@@ -84,7 +96,8 @@ TEST(Lubrication, CoefficientsMatchTheirFormulas) {
     EXPECT_NEAR(c.nu_n, 1.5 * M_PI * eta * a * a / hr, 1e-13 * c.nu_n);
     const double fa = M_PI * eta / 2 * (-2 * a + (2 * a + hr) * std::log((2 * a + hr) / hr));
     EXPECT_NEAR(c.nu_s, fa, 1e-12 * fa);
-    EXPECT_NEAR(c.nu_r, M_PI * eta * a * a * a * (3.0 / 20 * lg + 63.0 / 500 * hr / a * lg), 1e-12 * M_PI * eta * a * a * a);
+    EXPECT_NEAR(c.nu_r, M_PI * eta * a * a * a * (3.0 / 20 * lg + 63.0 / 500 * hr / a * lg),
+                1e-12 * M_PI * eta * a * a * a);
     EXPECT_NEAR(c.nu_t, M_PI * eta * a * a * a * (hr / a) * lg, 1e-12 * M_PI * eta * a * a * a);
     EXPECT_GT(c.nu_s, 0);
     EXPECT_GE(c.nu_r, 0);
@@ -94,12 +107,14 @@ TEST(Lubrication, CoefficientsMatchTheirFormulas) {
   const LubCoefficients at_eps = lubrication_coefficients(p, p.roughness * a, a);
   EXPECT_EQ(lubrication_coefficients(p, -0.5 * a, a).nu_n, at_eps.nu_n);
   p.shift = true;
-  EXPECT_NEAR(lubrication_coefficients(p, 0.1 * a, a).nu_n, 1.5 * M_PI * eta * a * a / (0.1 * a + p.roughness * a), 1e-9);
+  EXPECT_NEAR(lubrication_coefficients(p, 0.1 * a, a).nu_n, 1.5 * M_PI * eta * a * a / (0.1 * a + p.roughness * a),
+              1e-9);
   EXPECT_NEAR(lubrication_coefficients(p, -0.1 * a, a).nu_n, 1.5 * M_PI * eta * a / p.roughness, 1e-9);
   // The paper's printed rolling prefactor 3/2 is a scene option.
   p.shift = false;
   p.rolling_prefactor = 1.5;
-  EXPECT_NEAR(lubrication_coefficients(p, 0.1 * a, a).nu_r, M_PI * eta * a * a * a * (1.5 + 0.0126) * std::log(10.0), 1e-12);
+  EXPECT_NEAR(lubrication_coefficients(p, 0.1 * a, a).nu_r, M_PI * eta * a * a * a * (1.5 + 0.0126) * std::log(10.0),
+              1e-12);
 }
 
 TEST(Lubrication, FrameInvariantUnderRigidMotion) {
@@ -137,7 +152,10 @@ TEST(Lubrication, DissipativeForAnyMotionAndGap) {
     for (int term = 0; term < 5; ++term) {
       LubricationParams p = viscous(10);
       if (term < 4) {  // each term alone, then all together
-        p.normal = term == 0; p.shear = term == 1; p.rolling = term == 2; p.twisting = term == 3;
+        p.normal = term == 0;
+        p.shear = term == 1;
+        p.rolling = term == 2;
+        p.twisting = term == 3;
       }
       c.forces(p);
       std::vector<Vec3> F, T;
@@ -154,7 +172,8 @@ TEST(Lubrication, DissipativeForAnyMotionAndGap) {
 TEST(Lubrication, ActionReactionAndAngularMomentum) {
   SplitMix64 g(5);
   Cluster c;
-  for (int k = 0; k < 6; ++k) c.add(Vec3{5, 5, 5} + random_vec(g, 0.05), 0.02 + 0.01 * g.uniform(), random_vec(g, 1), random_vec(g, 30));
+  for (int k = 0; k < 6; ++k)
+    c.add(Vec3{5, 5, 5} + random_vec(g, 0.05), 0.02 + 0.01 * g.uniform(), random_vec(g, 1), random_vec(g, 30));
   c.all_pairs();
   LubricationParams p;
   p.viscosity = 20;
@@ -183,9 +202,10 @@ double squeeze_error(double kn_over_r) {
   c.all_pairs();
   LubricationParams p;
   p.viscosity = eta;
-  p.normal = true; p.shear = p.rolling = p.twisting = false;
+  p.normal = true;
+  p.shear = p.rolling = p.twisting = false;
   p.kn_over_r = kn_over_r;
-  p.roughness = 1e-3;  // the film never reaches eps here
+  p.roughness = 1e-3;                                         // the film never reaches eps here
   const double tau = 6 * M_PI * eta * (a / 2) * (a / 2) / F;  // Reynolds: h = h0 exp(-t / tau), R* = a/2
   p.dt = tau * 2e-6;
   double t = 0, worst = 0;
@@ -263,7 +283,10 @@ TEST(Lubrication, PersistingPairsKeepTheirStateAcrossRebuild) {
   // New candidate set: drop every third pair, keep the rest.
   std::vector<uint32_t> ni, nj;
   for (std::size_t q = 0; q < before.size(); ++q)
-    if (q % 3) { ni.push_back(before.i[q]); nj.push_back(before.j[q]); }
+    if (q % 3) {
+      ni.push_back(before.i[q]);
+      nj.push_back(before.j[q]);
+    }
   rebuild_pairs(c.pairs, std::move(ni), std::move(nj));
   std::fill(c.pairs.edge.begin(), c.pairs.edge.end(), 1);
   c.index.build(c.pairs.i, c.pairs.j, c.pos.size());

@@ -35,7 +35,10 @@ TEST(Neighbours, NonOverlappingLoosePackingAndSmallBoxes) {
   const Box tiny{0.15, 0.15};
   std::vector<Vec3> p2;
   std::vector<double> r2;
-  for (std::size_t k = 0; k < 200; ++k) { p2.push_back(tiny.wrap(pos[k])); r2.push_back(radii[k]); }
+  for (std::size_t k = 0; k < 200; ++k) {
+    p2.push_back(tiny.wrap(pos[k]));
+    r2.push_back(radii[k]);
+  }
   const auto a = find_pairs(tiny, p2, r2, 1.2, 0.01);
   const auto b = find_pairs_brute(tiny, p2, r2, 1.2, 0.01);
   EXPECT_EQ(a.i, b.i);

@@ -45,19 +45,26 @@ int main(int argc, char** argv) {
       return argv[++k];
     };
     try {
-      if (a == "--out") opt.out_dir = value("--out");
+      if (a == "--out")
+        opt.out_dir = value("--out");
       else if (a == "--threads") {
         const std::string v = value("--threads");
         char* end = nullptr;
         const long t = std::strtol(v.c_str(), &end, 10);
         if (*end || t < 1) throw SceneError("--threads " + v + ": expected a positive integer");
         opt.threads = int(t);
-      } else if (a == "--set") sets.push_back(value("--set"));
-      else if (a == "--restart") opt.restart = value("--restart");
-      else if (a == "--quiet") opt.quiet = true;
-      else if (!a.empty() && a[0] == '-') return usage(("unknown option " + a).c_str());
-      else if (scene_path.empty()) scene_path = a;
-      else return usage(("unexpected argument " + a).c_str());
+      } else if (a == "--set")
+        sets.push_back(value("--set"));
+      else if (a == "--restart")
+        opt.restart = value("--restart");
+      else if (a == "--quiet")
+        opt.quiet = true;
+      else if (!a.empty() && a[0] == '-')
+        return usage(("unknown option " + a).c_str());
+      else if (scene_path.empty())
+        scene_path = a;
+      else
+        return usage(("unexpected argument " + a).c_str());
     } catch (const std::exception& e) {
       return usage(e.what());
     }
@@ -86,7 +93,8 @@ int main(int argc, char** argv) {
     }
     Simulation sim(scene, opt);
     sim.run();
-    if (!opt.quiet) std::fprintf(stderr, "wrote %s/run.h5 and %s/summary.json\n", opt.out_dir.c_str(), opt.out_dir.c_str());
+    if (!opt.quiet)
+      std::fprintf(stderr, "wrote %s/run.h5 and %s/summary.json\n", opt.out_dir.c_str(), opt.out_dir.c_str());
     return 0;
   } catch (const SceneError& e) {
     std::fprintf(stderr, "densus: %s\n", e.what());
