@@ -530,9 +530,8 @@ void Simulation::observe() {
       mean_dtD += d * w_.dt / double(w_.lub_D.size());
     }
   }
-  long contacts = 0, nfree = 0;
+  long contacts = 0;
   for (uint8_t c : w_.pairs.contact) contacts += c;
-  for (uint8_t b : w_.p.body) nfree += b == uint8_t(Body::free);
   const double Tx = -w_.plates[1].force.x / S, Ty = w_.plates[1].force.y / S;
   const std::pair<const char*, double> row[] = {
       {"strain", w_.strain},
@@ -557,7 +556,7 @@ void Simulation::observe() {
       {"max_dt_D", max_dtD},
       {"mean_dt_D", mean_dtD},
       {"kinetic_energy", kinetic_energy(w_.p)},
-      {"coordination", nfree ? 2.0 * double(contacts) / double(w_.p.size()) : 0},
+      {"coordination", 2.0 * double(contacts) / double(w_.p.size())},  // mean contacts per sphere
       {"contacts", double(contacts)},
   };
   if (obs_.names.empty())
