@@ -7,7 +7,9 @@ out=${1:-out/bench}
 mkdir -p "$out"
 tools/build
 build/densus_bench --benchmark_out="$out/densus_bench.json" --benchmark_out_format=json \
+  --benchmark_repetitions=3 --benchmark_report_aggregates_only=true \
   --benchmark_counters_tabular=true | tee "$out/densus_bench.txt"
+bench/bench_table.py "$out/densus_bench.json" | tee "$out/densus_bench.md"
 # The packing both codes start from: the reference scene, confined, first shear frame.
 build/densus run scenes/shear_dry.toml --out "$out/ref" --set run.steps=1 --quiet
 bench/peers/tile_packing.py "$out/ref/run.h5" 2 "$out/ref8000.h5"
