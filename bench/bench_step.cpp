@@ -47,7 +47,7 @@ const Packing& reference_packing() {
 }
 
 // A scene of the packing tiled n times along each axis, as a CSV of particles.
-std::string tiled_scene(int n, const std::string& extra) {
+std::string tiled_scene(int n, double inertial_number, const std::string& extra) {
   const Packing& p = reference_packing();
   const std::string csv =
       (std::filesystem::temp_directory_path() / ("densus_bench_" + std::to_string(n) + ".csv")).string();
@@ -62,15 +62,15 @@ std::string tiled_scene(int n, const std::string& extra) {
   char text[1024];
   std::snprintf(text, sizeof text,
                 "[particles]\nfile = \"%s\"\n[box]\nlength_x = %.17g\nlength_z = %.17g\nheight = %.17g\n"
-                "[prepare]\nenabled = false\n[shear]\ninertial_number = 0.005\n[run]\nsteps = 1\n%s",
-                csv.c_str(), n * p.Lx, n * p.Lz, n * p.H, extra.c_str());
+                "[prepare]\nenabled = false\n[shear]\ninertial_number = %g\n[run]\nsteps = 1\n%s",
+                csv.c_str(), n * p.Lx, n * p.Lz, n * p.H, inertial_number, extra.c_str());
   return text;
 }
 
-void run_steps(benchmark::State& state, const std::string& extra) {
+void run_steps(benchmark::State& state, double inertial_number, const std::string& extra) {
   const int n = int(state.range(0)), threads = int(state.range(1));
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
-  Simulation sim(load_scene_text(tiled_scene(n, extra), "bench.toml"), RunOptions{});
+  Simulation sim(load_scene_text(tiled_scene(n, inertial_number, extra), "bench.toml"), RunOptions{});
   sim.setup_particles();
   sim.begin_shear();
   for (int k = 0; k < 50; ++k) sim.step();  // first neighbour build and start-up out of the timing
@@ -85,15 +85,12 @@ void run_steps(benchmark::State& state, const std::string& extra) {
   for (const auto& s : sim.schedule().systems()) state.counters["share_" + s.name] = s.seconds / total;
 }
 
-void BM_DryStep(benchmark::State& state) { run_steps(state, ""); }
+void BM_DryStep(benchmark::State& state) { run_steps(state, 0.005, ""); }
 void BM_LubStep(benchmark::State& state) {
-  run_steps(
-      state,
-      "[shear]\ninertial_number = 0.14\n[fluid]\nviscous_number = 0.21\n[lubrication]\npairs = \"triangulation\"\n");
+  run_steps(state, 0.14, "[fluid]\nviscous_number = 0.21\n[lubrication]\npairs = \"triangulation\"\n");
 }
 void BM_LubCutoffStep(benchmark::State& state) {
-  run_steps(state,
-            "[shear]\ninertial_number = 0.14\n[fluid]\nviscous_number = 0.21\n[lubrication]\npairs = \"cutoff\"\n");
+  run_steps(state, 0.14, "[fluid]\nviscous_number = 0.21\n[lubrication]\npairs = \"cutoff\"\n");
 }
 
 }  // namespace
