@@ -240,9 +240,11 @@ void Simulation::setup_particles() {
     if (rows.empty()) throw SceneError(s.file + ": no particles given");
     for (std::size_t k = 0; k < rows.size(); ++k) {
       const auto& v = rows[k].v;
-      if (v[1] - v[3] < 0 || v[1] + v[3] > H)
-        throw SceneError(rows[k].where +
-                         ": sphere crosses a plate (plates at y = 0 and y = box.height = " + std::to_string(H) + ")");
+      // A confined packing overlaps the plates elastically (contacts act from h < eps); more than a
+      // tenth of a radius is a sphere placed across a plate.
+      if (v[1] - v[3] < -0.1 * v[3] || v[1] + v[3] > H + 0.1 * v[3])
+        throw SceneError(rows[k].where + ": sphere crosses a plate (plates at y = 0 and y = box.height = " +
+                         std::to_string(H) + ")");
       p.add(w_.box.wrap({v[0], v[1], v[2]}), v[3], rho, int64_t(k));
       if (v.size() >= 7) p.vel.back() = {v[4], v[5], v[6]};
       if (v.size() >= 10) p.omega.back() = {v[7], v[8], v[9]};

@@ -12,7 +12,11 @@ struct Vec3 {
   constexpr Vec3 operator-(const Vec3& o) const { return {x - o.x, y - o.y, z - o.z}; }
   constexpr Vec3 operator-() const { return {-x, -y, -z}; }
   constexpr Vec3 operator*(double s) const { return {x * s, y * s, z * s}; }
-  constexpr Vec3 operator/(double s) const { return {x / s, y / s, z / s}; }
+  // One division, then three products (without -ffast-math the compiler keeps three divisions).
+  constexpr Vec3 operator/(double s) const {
+    const double r = 1 / s;
+    return {x * r, y * r, z * r};
+  }
   constexpr Vec3& operator+=(const Vec3& o) {
     x += o.x;
     y += o.y;

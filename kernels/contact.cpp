@@ -2,6 +2,8 @@
 
 #include <tbb/parallel_for.h>
 
+#include "kernels/grain.hpp"
+
 namespace densus {
 
 void ContactEvaluator::operator()(const Vec3& l, double ri, double rj, const Vec3& vi, const Vec3& vj, const Vec3& wi,
@@ -56,7 +58,7 @@ void contact_forces(const Box& box, const ContactParams& par, std::span<const Ve
                     std::span<const Vec3> omega, std::span<const double> radius, std::span<const uint8_t> body,
                     const ContactPairSpans& p) {
   const ContactEvaluator eval{par};
-  tbb::parallel_for(std::size_t(0), p.i.size(), [&](std::size_t k) {
+  parallel_for_each(p.i.size(), pair_grain, [&](std::size_t k) {
     const uint32_t a = p.i[k], b = p.j[k];
     const Vec3 l = box.min_image(pos[b] - pos[a]);
     p.branch[k] = l;

@@ -2,13 +2,15 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+
+#include "kernels/grain.hpp"
 #include <tbb/parallel_reduce.h>
 
 namespace densus {
 
 void gather_forces(std::span<const uint32_t> pair_i, const PairIndex& index, std::span<const PairForceTerm> terms,
                    const WallContacts& walls, std::span<Vec3> force, std::span<Vec3> torque) {
-  tbb::parallel_for(std::size_t(0), force.size(), [&](std::size_t k) {
+  parallel_for_each(force.size(), particle_grain, [&](std::size_t k) {
     Vec3 f = walls.force[0][k] + walls.force[1][k];
     Vec3 t = walls.torque[0][k] + walls.torque[1][k];
     for (uint32_t e = index.offsets[k]; e < index.offsets[k + 1]; ++e) {
@@ -43,7 +45,7 @@ long integrate(const Box& box, const IntegrateParams& par, std::span<Vec3> pos, 
   const double dt = par.dt;
   const long n = long(pos.size());
   const long bad = tbb::parallel_reduce(
-      tbb::blocked_range<long>(0, n, 512), n,
+      tbb::blocked_range<long>(0, n, long(particle_grain)), n,
       [&](const tbb::blocked_range<long>& r, long first_bad) {
         for (long k = r.begin(); k < r.end(); ++k) {
           if (body[k] == uint8_t(Body::free)) {

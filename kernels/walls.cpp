@@ -2,12 +2,14 @@
 
 #include <tbb/parallel_for.h>
 
+#include "kernels/grain.hpp"
+
 namespace densus {
 
 void wall_forces(const ContactParams& par, const Plate plates[2], std::span<const Vec3> pos, std::span<const Vec3> vel,
                  std::span<const Vec3> omega, std::span<const double> radius, std::span<const uint8_t> body,
                  WallContacts& walls) {
-  tbb::parallel_for(std::size_t(0), pos.size(), [&](std::size_t k) {
+  parallel_for_each(pos.size(), particle_grain, [&](std::size_t k) {
     for (int w = 0; w < 2; ++w) {
       const double r = radius[k];
       // n points from the sphere to the plate.
