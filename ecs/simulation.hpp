@@ -106,6 +106,7 @@ class Simulation {
   void begin_shear();            // glue layers, start plates
   bool prepared();               // at-rest test of the confinement
   World& world() { return w_; }
+  const World& world() const { return w_; }
   const Settings& settings() const { return set_; }
   const Observables& observables() const { return obs_; }
   const Schedule& schedule() const { return sched_; }

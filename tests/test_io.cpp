@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <memory>
 #include <fstream>
 #include <sstream>
 
@@ -18,14 +19,21 @@ const char* small_scene =
     "average_from_strain = 0.0\n[shear]\ninertial_number = 0.05\n[output]\nprogress = false\npairs_interval = 200\n";
 }
 
-TEST(IO, SnapshotRoundTripAndH5mdLayout) {
-  const std::string dir = testing::TempDir() + "/densus_io";
+// The small scene, run to its end in a fresh directory.
+std::unique_ptr<Simulation> run_small(const std::string& dir) {
   std::filesystem::remove_all(dir);
   RunOptions opt;
   opt.out_dir = dir;
   opt.quiet = true;
-  Simulation sim(load_scene_text(small_scene, "small.toml"), opt);
-  sim.run();
+  auto sim = std::make_unique<Simulation>(load_scene_text(small_scene, "small.toml"), opt);
+  sim->run();
+  return sim;
+}
+
+TEST(IO, SnapshotRoundTripAndH5mdLayout) {
+  const std::string dir = testing::TempDir() + "/densus_io";
+  const auto run = run_small(dir);
+  const Simulation& sim = *run;
   const World& w = sim.world();
 
   World back;
@@ -98,12 +106,8 @@ TEST(IO, SnapshotRoundTripAndH5mdLayout) {
 
 TEST(IO, ParticlesFromH5mdAndCsv) {
   const std::string dir = testing::TempDir() + "/densus_io_in";
-  std::filesystem::remove_all(dir);
-  RunOptions opt;
-  opt.out_dir = dir;
-  opt.quiet = true;
-  Simulation first(load_scene_text(small_scene, "small.toml"), opt);
-  first.run();
+  const auto run = run_small(dir);
+  const Simulation& first = *run;
   // Start a new run from the last frame of the first: same spheres, same box.
   Simulation next(
       load_scene_text("[particles]\nfile = \"" + dir + "/run.h5\"\n[prepare]\nenabled = false\n", "from_h5.toml"),
