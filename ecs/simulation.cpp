@@ -487,7 +487,7 @@ bool Simulation::prepared() {
 
 void Simulation::begin_shear() {
   double glued[2];
-  glue_layers(w_.p.pos, w_.p.radius, w_.p.mass, w_.plates, set_.glue_gap, w_.p.body, glued);
+  glue_layers(w_.p.pos, w_.p.radius, w_.p.mass, w_.plates, set_.contact.roughness, set_.glue_gap, w_.p.body, glued);
   const double H = w_.plates[1].y - w_.plates[0].y;
   w_.plate_speed = set_.shear_rate * H;
   for (int k = 0; k < 2; ++k) {

@@ -18,15 +18,17 @@ void plate_forces(std::span<const Vec3> force, std::span<const uint8_t> body, co
 }
 
 void glue_layers(std::span<const Vec3> pos, std::span<const double> radius, std::span<const double> mass,
-                 const Plate plates[2], double glue_gap, std::span<uint8_t> body, double glued_mass[2]) {
+                 const Plate plates[2], double roughness, double glue_gap, std::span<uint8_t> body,
+                 double glued_mass[2]) {
   glued_mass[0] = glued_mass[1] = 0;
   for (std::size_t k = 0; k < pos.size(); ++k) {
     if (glue_gap < 0) continue;
     const double hb = pos[k].y - plates[0].y - radius[k];
     const double ht = plates[1].y - pos[k].y - radius[k];
-    if (hb < glue_gap * radius[k])
+    const double reach = (roughness + glue_gap) * radius[k];  // the contact range plus a margin
+    if (hb < reach)
       body[k] = uint8_t(Body::bottom);
-    else if (ht < glue_gap * radius[k])
+    else if (ht < reach)
       body[k] = uint8_t(Body::top);
     if (body[k] != uint8_t(Body::free)) glued_mass[body[k] - 1] += mass[k];
   }

@@ -24,8 +24,10 @@ inline void servo_velocity_controlled(Plate& top, double target_force, double vm
   top.vel.y = -vmax * e;
 }
 
-// Glue every free sphere whose gap to a plate is below glue_gap * radius; returns the glued masses.
+// Glue every free sphere touching a plate, i.e. with gap h < (roughness + glue_gap) * radius (the contact
+// range plus a margin); glue_gap < 0 glues none. Returns the glued masses.
 void glue_layers(std::span<const Vec3> pos, std::span<const double> radius, std::span<const double> mass,
-                 const Plate plates[2], double glue_gap, std::span<uint8_t> body, double glued_mass[2]);
+                 const Plate plates[2], double roughness, double glue_gap, std::span<uint8_t> body,
+                 double glued_mass[2]);
 
 }  // namespace densus
