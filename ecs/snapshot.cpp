@@ -232,7 +232,6 @@ RestartData load_restart(const std::string& path, World& w) {
   auto f = h5::open_file(path);
   if (!h5::exists(f.id(), "/restart")) throw h5::Error(path + ": no /restart state (no snapshot was written)");
   RestartData out;
-  out.scene_toml = h5::attr_string(h5::group(f.id(), "/parameters").id(), "scene");
   auto r = h5::group(f.id(), "/restart");
   w.phase = Phase(h5::attr_int(r.id(), "phase"));
   w.step = h5::attr_int(r.id(), "step");

@@ -44,7 +44,6 @@ class RunFile {
 
 // What a restart needs besides the world: the scene text and the observables history.
 struct RestartData {
-  std::string scene_toml;
   double dt = 0;
   std::map<std::string, std::vector<double>> observables;  // name -> values up to the snapshot step
   std::vector<int64_t> observed_steps;
