@@ -89,6 +89,8 @@ const std::vector<KeySpec>& scene_schema() {
       {"lubrication.viscoelastic", K::boolean, "true", 0, 0, "", "Maxwell element in series with the normal film"},
       {"lubrication.regularisation", K::string, "\"max\"", 0, 0, "",
        "gap used in the coefficients: \"max\" = max(h, eps), \"shift\" = max(h, 0) + eps (authors' code)"},
+      {"lubrication.gap_floor", K::real, "1", 1e-3, 1, "",
+       "with \"max\": h_reg = max(h, gap_floor * eps); below 1 the coefficients keep growing inside the contact range"},
       {"lubrication.rebuild_displacement", K::real, "0.2", 1e-3, 10, "",
        "triangulation rebuilt when a sphere moved this far (units of mean radius) since the last build"},
       {"lubrication.rebuild_interval", K::integer, "0", 0, big, "steps", "also rebuild every this many steps (0: off)"},

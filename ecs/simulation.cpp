@@ -184,6 +184,7 @@ Settings derive_settings(const Scene& s) {
   if (reg != "max" && reg != "shift")
     throw SceneError(s.at("lubrication.regularisation") + "expected \"max\" or \"shift\", got \"" + reg + "\"");
   t.lub.shift = reg == "shift";
+  t.lub.gap_floor = s.real("lubrication.gap_floor");
   const std::string mode = s.text("lubrication.pairs");
   if (mode != "triangulation" && mode != "cutoff")
     throw SceneError(s.at("lubrication.pairs") + "expected \"triangulation\" or \"cutoff\", got \"" + mode + "\"");
@@ -314,7 +315,7 @@ void Simulation::derive_from_particles() {
     const double mmax = 4.0 / 3.0 * M_PI * rho * rmax * rmax * rmax, Imax = 0.4 * mmax * rmax * rmax;
     for (std::size_t k = 0; k < p.size(); ++k) {
       const double am = 0.5 * (p.radius[k] + rmax), eps = set_.contact.roughness * am;
-      const LubCoefficients c = lubrication_coefficients(set_.lub, eps, am);
+      const LubCoefficients c = lubrication_coefficients(set_.lub, set_.lub.shift ? 0.0 : set_.lub.gap_floor * eps, am);
       const double d = 1 / std::max(1e-300, pair_viscous_rate(set_.lub, c, p.mass[k], p.inertia[k],
                                                               p.radius[k] + 0.5 * eps, mmax, Imax, rmax + 0.5 * eps));
       if (d < set_.dt_lub) {
@@ -324,7 +325,7 @@ void Simulation::derive_from_particles() {
     }
     if (!s.has("time.dt") && set_.lub_step_factor * set_.dt_lub < s.real("time.step_factor") * dt_crit) {
       std::ostringstream l;
-      l << "lubrication of particle " << p.id[which] << " at h = eps (1/D = " << set_.dt_lub << " s)";
+      l << "lubrication of particle " << p.id[which] << " at the smallest regularised gap (1/D = " << set_.dt_lub << " s)";
       set_.dt_limit = l.str();
     }
   }

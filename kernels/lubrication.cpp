@@ -10,7 +10,7 @@ namespace densus {
 
 double regularised_gap(const LubricationParams& par, double h, double a) {
   const double eps = par.roughness * a;
-  return par.shift ? std::max(h, 0.0) + eps : std::max(h, eps);
+  return par.shift ? std::max(h, 0.0) + eps : std::max(h, par.gap_floor * eps);
 }
 
 LubCoefficients lubrication_coefficients(const LubricationParams& par, double h, double a) {

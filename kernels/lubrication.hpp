@@ -36,6 +36,7 @@ struct LubricationParams {
   bool normal = true, shear = true, rolling = true, twisting = true;
   bool viscoelastic = true;
   bool shift = false;        // regularisation: false "max", true "shift"
+  double gap_floor = 1;      // "max": h_reg = max(h, gap_floor * eps)
   double roughness = 0.035;  // eps / a
   double rolling_prefactor = 0.15;
   double kn_over_r = 5e5;

@@ -110,6 +110,12 @@ TEST(Lubrication, CoefficientsMatchTheirFormulas) {
   EXPECT_NEAR(lubrication_coefficients(p, 0.1 * a, a).nu_n, 1.5 * M_PI * eta * a * a / (0.1 * a + p.roughness * a),
               1e-9);
   EXPECT_NEAR(lubrication_coefficients(p, -0.1 * a, a).nu_n, 1.5 * M_PI * eta * a / p.roughness, 1e-9);
+  // A floor below eps: the coefficients grow down to gap_floor * eps.
+  p.shift = false;
+  p.gap_floor = 0.1;
+  EXPECT_NEAR(lubrication_coefficients(p, 0.05 * p.roughness * a, a).nu_n, 1.5 * M_PI * eta * a / (0.1 * p.roughness), 1e-9);
+  EXPECT_NEAR(lubrication_coefficients(p, 0.5 * p.roughness * a, a).nu_n, 1.5 * M_PI * eta * a / (0.5 * p.roughness), 1e-9);
+  p.gap_floor = 1;
   // The paper's printed rolling prefactor 3/2 is a scene option.
   p.shift = false;
   p.rolling_prefactor = 1.5;
