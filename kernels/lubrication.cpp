@@ -18,7 +18,7 @@ LubCoefficients lubrication_coefficients(const LubricationParams& par, double h,
   const double hr = regularised_gap(par, h, a);
   const double lg = std::max(std::log(a / hr), 0.0);  // clipped at h = a
   LubCoefficients c;
-  if (par.normal) c.nu_n = 1.5 * M_PI * eta * a * a / hr;
+  if (par.normal) c.nu_n = normal_coefficient(par, h, a);
   if (par.shear) c.nu_s = 0.5 * M_PI * eta * (-2 * a + (2 * a + hr) * std::log((2 * a + hr) / hr));
   if (par.rolling) c.nu_r = M_PI * eta * a * a * a * (par.rolling_prefactor + 0.126 * hr / a) * lg;
   if (par.twisting) c.nu_t = M_PI * eta * a * a * a * (hr / a) * lg;
@@ -98,7 +98,7 @@ void lubrication_forces(const LubricationParams& par, std::span<const Vec3> vel,
       if (par.viscoelastic) {
         const double kn = par.kn_over_r * 2 * ra * rb / (ra + rb);
         // Film thickness = geometric gap plus the elastic deflection F/k_n of the previous step.
-        const double nu = lubrication_coefficients(par, h + p.fn_state[k] / kn, am).nu_n;
+        const double nu = normal_coefficient(par, h + p.fn_state[k] / kn, am);
         const double F_inf = nu * v_app;
         F = F_inf + (p.fn_state[k] - F_inf) * std::exp(-kn * par.dt / nu);
       } else {

@@ -25,6 +25,7 @@
 // (1 - phi = 2 % at dt S = 0.3). The run reports the max and mean of dt S so the accuracy can be judged
 // (lubrication.step_factor).
 #pragma once
+#include <cmath>
 #include <span>
 
 #include "ecs/world.hpp"
@@ -49,6 +50,10 @@ struct LubCoefficients {
   double nu_n = 0, nu_s = 0, nu_r = 0, nu_t = 0;
 };
 double regularised_gap(const LubricationParams& par, double h, double a);
+// nu_n alone (no logarithm): what the Maxwell update needs at the film thickness every step.
+inline double normal_coefficient(const LubricationParams& par, double h, double a) {
+  return 1.5 * M_PI * par.viscosity * a * a / regularised_gap(par, h, a);
+}
 LubCoefficients lubrication_coefficients(const LubricationParams& par, double h, double a);
 
 struct LubPairSpans {

@@ -84,7 +84,9 @@ TEST(IO, SnapshotRoundTripAndH5mdLayout) {
     long contacts = 0;
     for (std::size_t k = 0; k < gap.size(); ++k) {
       contacts += contact[k];
-      if (contact[k]) EXPECT_LT(gap[k], 0.035 * 0.035);  // h < eps <= roughness * largest radius
+      if (contact[k]) {
+        EXPECT_LT(gap[k], 0.035 * 0.035);  // h < eps <= roughness * largest radius
+      }
     }
     long in_world = 0;
     for (uint8_t c : w.pairs.contact) in_world += c;
