@@ -359,7 +359,9 @@ void Simulation::rebuild_neighbours() {
   if (set_.lub.cutoff >= 0) range = std::max(range, 1 + 0.5 * set_.lub.cutoff);
   auto cand = find_pairs(w_.box, w_.p.pos, w_.p.radius, range, set_.skin * set_.radius_mean);
   std::vector<uint8_t> edge;
-  if (set_.triangulation) {
+  // Confinement is dry: no triangulation until the shear starts (begin_shear rebuilds).
+  const bool triangulate = set_.triangulation && w_.phase == Phase::shear;
+  if (triangulate) {
     const auto t0 = std::chrono::steady_clock::now();
     const auto tri = triangulation_edges(w_.box, w_.p.pos, w_.p.radius, w_.plates[0].y, w_.plates[1].y);
     merge_pair_lists(cand.i, cand.j, tri.i, tri.j, edge);
@@ -369,8 +371,10 @@ void Simulation::rebuild_neighbours() {
   w_.pairs.lubricated = set_.lubrication;
   rebuild_pairs(w_.pairs, std::move(cand.i), std::move(cand.j));
   if (set_.lubrication) {
-    if (set_.triangulation)
+    if (triangulate)
       w_.pairs.edge = std::move(edge);
+    else if (set_.triangulation)
+      std::fill(w_.pairs.edge.begin(), w_.pairs.edge.end(), uint8_t(0));
     else
       std::fill(w_.pairs.edge.begin(), w_.pairs.edge.end(), uint8_t(1));
   }
@@ -386,7 +390,7 @@ void Simulation::build_schedule() {
   sched_.add("neighbours", [this] {
     if (w_.ref_pos.size() != w_.p.size()) return rebuild_neighbours();
     double limit = 0.5 * set_.skin * set_.radius_mean;
-    if (set_.triangulation) {
+    if (set_.triangulation && w_.phase == Phase::shear) {
       limit = std::min(limit, set_.tri_rebuild_displacement * set_.radius_mean);
       if (set_.tri_rebuild_interval > 0 && w_.step - w_.ref_step >= set_.tri_rebuild_interval)
         return rebuild_neighbours();
@@ -513,6 +517,7 @@ void Simulation::begin_shear() {
   w_.step = 0;
   w_.strain = 0;
   for (auto& s : w_.walls.spring) std::fill(s.begin(), s.end(), Vec3{});
+  if (set_.triangulation) rebuild_neighbours();  // the lubrication edges, first built now
 }
 
 void Simulation::observe() {
@@ -639,11 +644,12 @@ void Simulation::run() {
         if (tty) std::fprintf(stderr, "\n");
         say("prepared in " + std::to_string(w_.step) + " steps");
       }
-      begin_shear();
-      sched_.reset_timers();
+      // Counters cover the shear phase, including the build begin_shear makes.
       w_.triangulation_seconds = 0;
       w_.triangulation_builds = 0;
       w_.neighbour_builds = 0;
+      begin_shear();
+      sched_.reset_timers();
       observe();
       out_->snapshot(w_);
       out_->flush();
