@@ -69,7 +69,6 @@ class Series {
   Series() = default;
   Series(hid_t parent, const std::string& name, std::vector<hsize_t> frame_dims, bool integer = false);
   void append(int64_t step, double time, const void* frame);
-  hsize_t frames() const { return n_; }
 
  private:
   Handle group_, step_, time_, value_;

@@ -33,21 +33,27 @@ struct Row {
   std::string where;
 };
 
-// The last frame of an H5MD file (a densus run.h5, or any file with /particles/grains/{position,radius}).
-std::vector<Row> h5md_rows(const std::string& path, const Scene& s) {
+// Explicit particles and, from an H5MD file, the box of its last frame.
+struct ExplicitParticles {
   std::vector<Row> rows;
+  bool has_box = false;
+  double edges[3] = {0, 0, 0};  // L_x, H, L_z
+};
+
+// The last frame of an H5MD file (a densus run.h5, or any file with /particles/grains/{position,radius}).
+void read_h5md(const std::string& path, const Scene& s, ExplicitParticles& out) {
   try {
     auto f = h5::open_file(path);
-    auto last = [&](const std::string& name, std::vector<double>& out) {
+    auto last = [&](const std::string& name, std::vector<double>& v) {
       const std::string d = "/particles/grains/" + name + "/value";
       if (!h5::exists(f.id(), d)) return false;
       std::vector<hsize_t> dims;
       const auto all = h5::read_double(f.id(), d, &dims);
       const std::size_t frame = all.size() / dims[0];
-      out.assign(all.end() - long(frame), all.end());
+      v.assign(all.end() - long(frame), all.end());
       return true;
     };
-    std::vector<double> pos, rad, vel, omg;
+    std::vector<double> pos, rad, vel, omg, box;
     if (!last("position", pos) || !last("radius", rad))
       throw SceneError(s.at("particles.file") + path + " has no /particles/grains/{position,radius}");
     const bool hv = last("velocity", vel), hw = hv && last("angular_velocity", omg);
@@ -55,29 +61,38 @@ std::vector<Row> h5md_rows(const std::string& path, const Scene& s) {
       Row r{{pos[3 * k], pos[3 * k + 1], pos[3 * k + 2], rad[k]}, path + ": sphere " + std::to_string(k)};
       if (hv) r.v.insert(r.v.end(), {vel[3 * k], vel[3 * k + 1], vel[3 * k + 2]});
       if (hw) r.v.insert(r.v.end(), {omg[3 * k], omg[3 * k + 1], omg[3 * k + 2]});
-      rows.push_back(std::move(r));
+      out.rows.push_back(std::move(r));
+    }
+    if (last("box/edges", box) && box.size() == 3) {
+      out.has_box = true;
+      for (int k = 0; k < 3; ++k) out.edges[k] = box[k];
     }
   } catch (const h5::Error& e) {
     throw SceneError(s.at("particles.file") + e.what());
   }
-  return rows;
 }
 
-// Box edges (L_x, H, L_z) of the last frame of an H5MD particles file, when it has them.
-bool h5md_box(const std::string& path, double edges[3]) {
-  try {
-    auto f = h5::open_file(path);
-    if (!h5::exists(f.id(), "/particles/grains/box/edges/value")) return false;
-    const auto e = h5::read_double(f.id(), "/particles/grains/box/edges/value");
-    for (int k = 0; k < 3; ++k) edges[k] = e[e.size() - 3 + k];
-    return true;
-  } catch (const h5::Error&) {
-    return false;
+// CSV rows x,y,z,r[,vx,vy,vz[,wx,wy,wz]]; blank lines, '#' comments and a header line are skipped.
+void read_csv(const std::filesystem::path& file, const Scene& s, std::vector<Row>& rows) {
+  std::ifstream in(file);
+  if (!in) throw SceneError(s.at("particles.file") + "cannot read " + file.string());
+  std::string line;
+  for (int ln = 1; std::getline(in, line); ++ln) {
+    if (line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    if (std::isalpha(static_cast<unsigned char>(line[line.find_first_not_of(" \t")]))) continue;  // header
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream ss(line);
+    Row row{{}, file.string() + ":" + std::to_string(ln)};
+    double x;
+    while (ss >> x) row.v.push_back(x);
+    if (!ss.eof()) throw SceneError(row.where + ": not a number");
+    rows.push_back(std::move(row));
   }
 }
 
-std::vector<Row> explicit_rows(const Scene& s) {
-  std::vector<Row> rows;
+ExplicitParticles explicit_particles(const Scene& s) {
+  ExplicitParticles out;
+  std::vector<Row>& rows = out.rows;
   if (s.has("particles.inline")) {
     const Rows& r = s.rows("particles.inline");
     for (std::size_t k = 0; k < r.size(); ++k)
@@ -86,21 +101,10 @@ std::vector<Row> explicit_rows(const Scene& s) {
     std::filesystem::path file = s.text("particles.file");
     if (file.is_relative()) file = std::filesystem::path(s.file).parent_path() / file;
     const std::string ext = file.extension().string();
-    if (ext == ".h5" || ext == ".hdf5") return h5md_rows(file.string(), s);
-    std::ifstream in(file);
-    if (!in) throw SceneError(s.at("particles.file") + "cannot read " + file.string());
-    std::string line;
-    for (int ln = 1; std::getline(in, line); ++ln) {
-      if (line.empty() || line[0] == '#' || line.find_first_not_of(" \t\r") == std::string::npos) continue;
-      if (std::isalpha(static_cast<unsigned char>(line[line.find_first_not_of(" \t")]))) continue;  // header
-      std::replace(line.begin(), line.end(), ',', ' ');
-      std::istringstream ss(line);
-      Row row{{}, file.string() + ":" + std::to_string(ln)};
-      double x;
-      while (ss >> x) row.v.push_back(x);
-      if (!ss.eof()) throw SceneError(row.where + ": not a number");
-      rows.push_back(std::move(row));
-    }
+    if (ext == ".h5" || ext == ".hdf5")
+      read_h5md(file.string(), s, out);
+    else
+      read_csv(file, s, rows);
   }
   for (const auto& r : rows) {
     if (r.v.size() != 4 && r.v.size() != 7 && r.v.size() != 10)
@@ -110,7 +114,7 @@ std::vector<Row> explicit_rows(const Scene& s) {
       if (!std::isfinite(x)) throw SceneError(r.where + ": non-finite value");
     if (!(r.v[3] > 0)) throw SceneError(r.where + ": radius must be > 0, got " + std::to_string(r.v[3]));
   }
-  return rows;
+  return out;
 }
 
 double kinetic_energy(const Particles& p) {
@@ -135,7 +139,6 @@ Settings derive_settings(const Scene& s) {
     throw SceneError(s.at("particles.radius_min") + "radius_min " + std::to_string(rmin) + " exceeds radius_max " +
                      std::to_string(rmax));
   t.particles = t.generated ? std::size_t(s.integer("particles.count")) : 0;
-  t.radius_mean = 0.5 * (rmin + rmax);
   t.contact.kn_over_r = s.real("contact.stiffness_over_radius");
   t.contact.ks_ratio = s.real("contact.stiffness_ratio");
   t.contact.tan_phi = std::tan(s.real("contact.friction_deg") * deg);
@@ -223,21 +226,17 @@ void Simulation::setup_particles() {
     const auto pos = random_loose_packing(uint64_t(s.integer("particles.seed")), radii, w_.box, 0, H);
     for (std::size_t k = 0; k < n; ++k) p.add(pos[k], radii[k], rho, int64_t(k));
   } else {
-    if (s.has("particles.file")) {
-      std::filesystem::path file = s.text("particles.file");
-      if (file.is_relative()) file = std::filesystem::path(s.file).parent_path() / file;
-      double e[3];
-      if ((file.extension() == ".h5" || file.extension() == ".hdf5") && h5md_box(file.string(), e)) {
-        if (Lx == 0) Lx = e[0];
-        if (H == 0) H = e[1];
-        if (Lz == 0) Lz = e[2];
-      }
+    const ExplicitParticles ex = explicit_particles(s);
+    if (ex.has_box) {
+      if (Lx == 0) Lx = ex.edges[0];
+      if (H == 0) H = ex.edges[1];
+      if (Lz == 0) Lz = ex.edges[2];
     }
     if (!(Lx > 0) || !(H > 0))
       throw SceneError(s.at("box.length_x") + "explicit particles need box.length_x and box.height > 0");
     if (Lz == 0) Lz = Lx;
     w_.box = {Lx, Lz};
-    const auto rows = explicit_rows(s);
+    const auto& rows = ex.rows;
     if (rows.empty()) throw SceneError(s.file + ": no particles given");
     for (std::size_t k = 0; k < rows.size(); ++k) {
       const auto& v = rows[k].v;
@@ -354,10 +353,12 @@ void Simulation::derive_from_particles() {
   build_schedule();
 }
 
+// Pairs are listed while |l| < (a_i + a_j) * range + skin: contacts act from h < eps, the lubrication
+// cut-off (if any) from h < cutoff a.
+double Simulation::pair_range() const { return 1 + 0.5 * std::max(set_.contact.roughness, set_.lub.cutoff); }
+
 void Simulation::rebuild_neighbours() {
-  double range = 1 + 0.5 * set_.contact.roughness;
-  if (set_.lub.cutoff >= 0) range = std::max(range, 1 + 0.5 * set_.lub.cutoff);
-  auto cand = find_pairs(w_.box, w_.p.pos, w_.p.radius, range, set_.skin * set_.radius_mean);
+  auto cand = find_pairs(w_.box, w_.p.pos, w_.p.radius, pair_range(), set_.skin * set_.radius_mean);
   std::vector<uint8_t> edge;
   // Confinement is dry: no triangulation until the shear starts (begin_shear rebuilds).
   const bool triangulate = set_.triangulation && w_.phase == Phase::shear;
@@ -403,10 +404,9 @@ void Simulation::build_schedule() {
     // built with skin s stays complete while 2 max|non-affine displacement| + strain * reach < s
     // (triangle inequality on the relative displacement), and so does the triangulation's tolerance.
     const double strain = w_.strain - w_.ref_strain;
-    const double reach = 2 * set_.radius_max * (1 + 0.5 * std::max(set_.contact.roughness, set_.lub.cutoff)) +
-                         set_.skin * set_.radius_mean;
+    const double reach = 2 * set_.radius_max * pair_range() + set_.skin * set_.radius_mean;
     const double na =
-        max_nonaffine_displacement(w_.box, w_.p.pos, w_.ref_pos, w_.p.body, w_.plates[0].y, w_.plates[1].y, strain);
+        max_nonaffine_displacement(w_.box, w_.p.pos, w_.ref_pos, w_.plates[0].y, w_.plates[1].y, strain);
     if (2 * na + std::abs(strain) * reach > 2 * limit) rebuild_neighbours();
   });
   sched_.add("contact", [this] {
@@ -476,18 +476,15 @@ bool Simulation::prepared() {
   const double Ty = w_.plates[1].force.y / S;
   if (std::abs(Ty - set_.normal_stress) > set_.prepare_tol * set_.normal_stress) return false;
   double fsum = 0, csum = 0;
-  long nc = 0, nf = 0;
-  for (std::size_t k = 0; k < w_.p.size(); ++k) {
-    fsum += norm(w_.p.force[k]);
-    ++nf;
-  }
+  long nc = 0;
+  for (const Vec3& f : w_.p.force) fsum += norm(f);
   for (std::size_t q = 0; q < w_.pairs.size(); ++q)
     if (w_.pairs.contact[q]) {
       csum += norm(w_.pairs.f_contact[q]);
       ++nc;
     }
   if (nc == 0) return false;
-  return (fsum / nf) / (csum / nc) < set_.prepare_unbalanced;
+  return (fsum / double(w_.p.size())) / (csum / double(nc)) < set_.prepare_unbalanced;
 }
 
 void Simulation::begin_shear() {
@@ -567,8 +564,6 @@ void Simulation::observe() {
       {"coordination", 2.0 * double(contacts) / double(w_.p.size())},  // mean contacts per sphere
       {"contacts", double(contacts)},
   };
-  if (obs_.names.empty())
-    for (const auto& [n, v] : row) obs_.names.push_back(n);
   obs_.step.push_back(w_.step);
   obs_.time.push_back(w_.time);
   for (const auto& [n, v] : row) {
@@ -614,7 +609,6 @@ void Simulation::run() {
       obs_.step = restart.observed_steps;
       obs_.time = restart.observed_times;
       obs_.values = restart.observables;
-      for (const auto& [n, v] : obs_.values) obs_.names.push_back(n);
     } else if (w_.p.size() == 0) {
       setup_particles();
     }
@@ -657,8 +651,11 @@ void Simulation::run() {
 
     const auto t0 = clock::now();
     const int64_t step0 = w_.step;
-    const double frac0 = set_.steps >= 0 ? double(w_.step) / double(std::max<int64_t>(set_.steps, 1))
-                                         : w_.strain / std::max(set_.strain, 1e-300);
+    auto progress = [&] {  // fraction of the shear phase done
+      return set_.steps >= 0 ? double(w_.step) / double(std::max<int64_t>(set_.steps, 1))
+                             : w_.strain / std::max(set_.strain, 1e-300);
+    };
+    const double frac0 = progress();
     last = t0;
     while (!done()) {
       step();
@@ -675,8 +672,7 @@ void Simulation::run() {
         last = clock::now();
         const double el = std::chrono::duration<double>(last - t0).count();
         const double rate = double(w_.step - step0) / el;
-        const double frac = set_.steps >= 0 ? double(w_.step) / double(std::max<int64_t>(set_.steps, 1))
-                                            : w_.strain / std::max(set_.strain, 1e-300);
+        const double frac = progress();
         const double eta = frac > frac0 ? el * (1 - frac) / (frac - frac0) : 0;
         std::fprintf(stderr, "%sshear strain %.3f  step %ld  %.3g particle-steps/s  ETA %.0f s%s", tty ? "\r" : "",
                      w_.strain, long(w_.step), rate * double(w_.p.size()), eta, tty ? "   " : "\n");
@@ -704,6 +700,7 @@ void Simulation::write_summary(const std::string& status, const std::string& err
   SummaryInput in{set_, obs_, timings(), shear_wall, shear_steps_, w_.step, w_.p.size(), status, error};
   in.threads = int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
   in.neighbour_builds = w_.neighbour_builds;
+  in.prepare_steps = w_.phase == Phase::shear ? w_.prepare_steps : w_.step;
   in.triangulation_builds = w_.triangulation_builds;
   write_summary_json(opt_.out_dir + "/summary.json", in);
 }

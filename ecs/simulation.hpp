@@ -55,7 +55,6 @@ struct Settings {
 };
 
 struct Observables {
-  std::vector<std::string> names;
   std::vector<int64_t> step;
   std::vector<double> time;
   std::map<std::string, std::vector<double>> values;
@@ -116,6 +115,7 @@ class Simulation {
  private:
   void build_schedule();
   void rebuild_neighbours();
+  double pair_range() const;
   bool done() const;
   void write_summary(const std::string& status, const std::string& error, double shear_wall);
 

@@ -129,6 +129,7 @@ void write_summary_json(const std::string& path, const SummaryInput& in) {
     put("mean_dt_D", num(avg("mean_dt_D").mean));
     put("lubrication_pairs", str(s.triangulation ? "triangulation" : "cutoff"));
   }
+  put("prepare_steps", std::to_string(in.prepare_steps));
   put("neighbour_builds", std::to_string(in.neighbour_builds));
   if (s.triangulation) put("triangulation_builds", std::to_string(in.triangulation_builds));
   for (const auto& [name, sec] : in.timings) put("time_" + name, num(sec));

@@ -135,7 +135,7 @@ double max_displacement(const Box& box, std::span<const Vec3> pos, std::span<con
 }
 
 double max_nonaffine_displacement(const Box& box, std::span<const Vec3> pos, std::span<const Vec3> ref,
-                                  std::span<const uint8_t> body, double y_bottom, double y_top, double strain) {
+                                  double y_bottom, double y_top, double strain) {
   const double ymid = 0.5 * (y_bottom + y_top);
   return std::sqrt(tbb::parallel_reduce(
       tbb::blocked_range<std::size_t>(0, pos.size(), 1024), 0.0,

@@ -28,6 +28,6 @@ double max_displacement(const Box& box, std::span<const Vec3> pos, std::span<con
 // Largest displacement since the reference positions once the affine shear displacement
 // strain * (y_ref - y_mid) along x is removed (free spheres; glued ones move affinely by construction).
 double max_nonaffine_displacement(const Box& box, std::span<const Vec3> pos, std::span<const Vec3> ref,
-                                  std::span<const uint8_t> body, double y_bottom, double y_top, double strain);
+                                  double y_bottom, double y_top, double strain);
 
 }  // namespace densus

@@ -125,6 +125,22 @@ TEST(IO, ParticlesFromH5mdAndCsv) {
     ASSERT_EQ(b.p.vel[k], a.p.vel[k]);
     ASSERT_EQ(b.p.radius[k], a.p.radius[k]);
   }
+  // An H5MD file goes through the same checks as any explicit particle: a zero radius is refused.
+  {
+    auto f = h5::create_file(dir + "/bad.h5");
+    const double pos[3] = {0.1, 0.2, 0.3}, rad[1] = {0.0};
+    h5::write(h5::group(f.id(), "/particles/grains/position").id(), "value", {1, 1, 3}, pos);
+    h5::write(h5::group(f.id(), "/particles/grains/radius").id(), "value", {1, 1}, rad);
+  }
+  try {
+    Simulation bad(load_scene_text("[particles]\nfile = \"" + dir + "/bad.h5\"\n[box]\nlength_x = 1.0\nheight = 1.0\n",
+                                   "bad_h5.toml"),
+                   RunOptions{});
+    bad.setup_particles();
+    FAIL() << "a zero radius from an HDF5 file was accepted";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.h5: sphere 0: radius must be > 0"), std::string::npos) << e.what();
+  }
   // CSV with a header line, a comment and a bad row.
   const std::string csv = dir + "/p.csv";
   std::ofstream(csv) << "x,y,z,r\n# two spheres\n0.1,0.2,0.3,0.05\n0.3,0.2,0.3,0.05,1,0,0\n";
