@@ -83,6 +83,18 @@ Vec3 random_vec(SplitMix64& g, double s) {
   return Vec3{g.uniform() - 0.5, g.uniform() - 0.5, g.uniform() - 0.5} * (2 * s);
 }
 
+
+// Two radii in the reference range and a unit normal from the first sphere to the second.
+struct PairDraw {
+  double ra, rb;
+  Vec3 n;
+};
+PairDraw draw_pair(SplitMix64& g) {
+  const double ra = 0.015 + 0.02 * g.uniform(), rb = 0.015 + 0.02 * g.uniform();
+  const Vec3 n = random_vec(g, 1.0);
+  return {ra, rb, n / norm(n)};
+}
+
 }  // namespace
 
 TEST(Lubrication, CoefficientsMatchTheirFormulas) {
@@ -127,9 +139,8 @@ TEST(Lubrication, FrameInvariantUnderRigidMotion) {
   SplitMix64 g(3);
   for (int trial = 0; trial < 200; ++trial) {
     Cluster c;
-    const double ra = 0.015 + 0.02 * g.uniform(), rb = 0.015 + 0.02 * g.uniform();
-    const Vec3 n = random_vec(g, 1.0);
-    const Vec3 xa{5, 5, 5}, xb = xa + n / norm(n) * (ra + rb + 0.3 * ra * g.uniform());
+    const auto [ra, rb, n] = draw_pair(g);
+    const Vec3 xa{5, 5, 5}, xb = xa + n * (ra + rb + 0.3 * ra * g.uniform());
     const Vec3 U = random_vec(g, 2.0), W = random_vec(g, 20.0);
     c.add(xa, ra, U + cross(W, xa), W);
     c.add(xb, rb, U + cross(W, xb), W);
@@ -148,12 +159,11 @@ TEST(Lubrication, DissipativeForAnyMotionAndGap) {
   SplitMix64 g(4);
   for (int trial = 0; trial < 2000; ++trial) {
     Cluster c;
-    const double ra = 0.015 + 0.02 * g.uniform(), rb = 0.015 + 0.02 * g.uniform();
-    const Vec3 n = random_vec(g, 1.0);
+    const auto [ra, rb, n] = draw_pair(g);
     // gaps from overlap (after a violent step) to far beyond a
     const double h = (-0.2 + 3.0 * g.uniform() * g.uniform()) * ra;
     c.add({5, 5, 5}, ra, random_vec(g, 1.0), random_vec(g, 50.0));
-    c.add(Vec3{5, 5, 5} + n / norm(n) * (ra + rb + h), rb, random_vec(g, 1.0), random_vec(g, 50.0));
+    c.add(Vec3{5, 5, 5} + n * (ra + rb + h), rb, random_vec(g, 1.0), random_vec(g, 50.0));
     c.all_pairs();
     for (int term = 0; term < 5; ++term) {
       LubricationParams p = viscous(10);
