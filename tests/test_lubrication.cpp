@@ -6,6 +6,7 @@
 
 #include "ecs/scene.hpp"
 #include "ecs/simulation.hpp"
+#include "kernels/integrate.hpp"
 #include "kernels/lubrication.hpp"
 #include "kernels/packing.hpp"
 
@@ -57,17 +58,14 @@ struct Cluster {
     lubrication_rates(index, pairs.lub_rate, D);
     lubrication_forces(par, vel, omega, radius, body, D, s);
   }
-  // Net force and torque on each sphere.
+  // Net force and torque on each sphere, through the production gather (CSR index, signs, terms).
   void totals(std::vector<Vec3>& F, std::vector<Vec3>& T) const {
     F.assign(pos.size(), {});
     T.assign(pos.size(), {});
-    for (std::size_t q = 0; q < pairs.size(); ++q) {
-      const Vec3 f = pairs.f_lub_normal[q] + pairs.f_lub_shear[q];
-      F[pairs.i[q]] += f;
-      F[pairs.j[q]] -= f;
-      T[pairs.i[q]] += pairs.t_lub_i[q];
-      T[pairs.j[q]] += pairs.t_lub_j[q];
-    }
+    WallContacts none;
+    none.resize(pos.size());
+    const PairForceTerm terms[] = {{pairs.f_lub_normal, {}, {}}, {pairs.f_lub_shear, pairs.t_lub_i, pairs.t_lub_j}};
+    gather_forces(pairs.i, index, terms, none, F, T);
   }
 };
 
