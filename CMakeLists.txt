@@ -22,6 +22,12 @@ if(DENSUS_NATIVE)
   add_compile_options(-march=native -ffp-contract=off)
 endif()
 
+# The contact law's branch-free block loop (kernels/contact.cpp) vectorises only if GCC may compute the
+# arms of its selects unconditionally, i.e. assume no floating-point trap (none is ever enabled). Values and
+# rounding are unchanged: the flag only permits speculating operations whose result is then discarded.
+# -ffp-contract=off: its AVX2 and AVX-512 clones of the law must not fuse multiply-adds (the same bits on any CPU).
+set_source_files_properties(kernels/contact.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off")
+
 option(DENSUS_TESTS "build the tests" ON)
 option(DENSUS_BENCH "build the benchmarks" ON)
 option(DENSUS_FUZZ "build the libFuzzer target for the scene parser (needs clang; tools/fuzz)" OFF)

@@ -6,95 +6,139 @@ namespace densus {
 namespace {
 
 // The contact law for one pair (model.md section 2), written for the throughput of the pair loop
-// (bench/RESULTS.md, "Kernel throughput"): all inputs are read into locals first and the outputs
-// written once at the end, so the compiler keeps the pair in registers, and the square roots and
-// divisions, whose latency chains set the cost of a pair, are shared:
+// (bench/RESULTS.md, "Kernel throughput" and "Vectorised contact kernel"). It is branch-free: both
+// the continuing-contact and the new-contact springs are formed and one is selected, the Coulomb cap
+// is a selected factor (x 1 when not sliding, an exact product), so the loop over a block of pairs
+// (law_block below) vectorises. The selects pick exactly the value the branches computed: same bits.
+// The square roots and divisions, whose latency chains set the cost of a pair, are shared:
 //  - one division gives both 1/d (the unit normal) and 1/(a_i + a_j) (the pair stiffness);
 //  - the mid-step normal m/|m| (m = n_old + n) and the frame rotation share |m|: for unit n_old
 //    and n, |m|^2 = 2 (1 + n_old.n), so the 1/(1 + c) of the minimal rotation is 2/|m|^2; and the
 //    Cayley factor 1/(1 + t^2) of the spin about the normal, t = q/|m|, is |m|^2/(|m|^2 + q^2):
 //    one more division gives 1/|m| and 1/(|m|^2 + q^2).
-// A pair out of contact needs only its gap; one that was out of contact already holds zero spring,
-// force and torques (rebuild_pairs starts new pairs at zero), so nothing else is written for it.
 // The forms are exact (no approximate reciprocal), but they round differently from the textbook
-// sequence of vec3.hpp's rotate_a_to_b and rotate_small: single-thread bits differ from the
-// previous kernel at round-off level, thread counts still give the same bits.
-struct PairOut {
+// sequence of vec3.hpp's rotate_a_to_b and rotate_small.
+struct LawIn {
+  Vec3 l, dv, wi, wj, spring, normal;  // branch, v_j - v_i (+ image jump), spins, state of the last step
+  double d, h, ri, rj;                 // |l|, gap h = d - a_i - a_j (< eps: the pair touches)
+  bool was;                            // in contact at the last step (spring and normal hold its state)
+};
+struct LawOut {
   Vec3 spring, normal, f, ti, tj;
-  double slip = 0;  // Coulomb slip dissipation of the step (slip_dissipation, kernels/contact.hpp)
+  double slip;  // Coulomb slip dissipation of the step (slip_dissipation, kernels/contact.hpp)
 };
 
-[[gnu::always_inline]] inline bool contact_pair(const ContactParams& par, const Vec3& l, double ri, double rj, const Vec3& dv,
-                         const Vec3& wi, const Vec3& wj, const Vec3& spring_old, const Vec3& normal_old,
-                         bool was_contact, double& gap, PairOut& out) {
+inline Vec3 select(bool c, const Vec3& a, const Vec3& b) { return {c ? a.x : b.x, c ? a.y : b.y, c ? a.z : b.z}; }
+
+[[gnu::always_inline]] inline LawOut contact_law(const ContactParams& par, const LawIn& in) {
+  const double ri = in.ri, rj = in.rj, d = in.d, h = in.h;
   const double S = ri + rj;
-  const double d = std::sqrt(dot(l, l));
-  const double h = d - ri - rj;
-  gap = h;
   const double eps = par.roughness * 0.5 * S;
-  if (!(h < eps)) return false;
   const double x = 1 / (d * S);
   const double inv_d = x * S;
-  const Vec3 n = l * inv_d;
+  const Vec3 n = in.l * inv_d;
   const double kn = par.kn_over_r * 2 * ri * rj * (x * d);
   const double fn = kn * (eps - h);
   const double bi = ri + 0.5 * h, bj = rj + 0.5 * h;
-  Vec3 spring, nm;
-  if (was_contact) {
-    // Leapfrog: vi, vj, wi, wj are the mid-step values that moved the pair from t - dt to t, so the
-    // slip and the twist of that step are taken about the mid-step normal; with it a rigid rotation
-    // gives zero slip to second order in dt (first order with the end-of-step normal).
-    const Vec3 m = normal_old + n;
-    const double m2 = dot(m, m);
-    const double sm = std::sqrt(m2);
-    const Vec3 wsum = wi + wj;
-    const double q = 0.25 * par.dt * dot(wsum, m);  // t = theta/2 = q/|m|, theta = dt/2 (wi + wj).nm
-    const double A = m2 + q * q;
-    const double y = 1 / (sm * A);
-    const double r = y * A;  // 1/|m|
-    nm = m * r;
-    // Carry the spring with the frame: the minimal rotation n_old -> n (Rodrigues with k = n_old x n,
-    // 1/(1 + c) = 2 r^2), then the mean spin of the pair about n (Cayley: cos = (1 - t^2)/(1 + t^2),
-    // sin = 2 t/(1 + t^2)), then the projection onto the tangent plane (round-off only).
-    const Vec3 k = cross(normal_old, n);
-    const double c = dot(normal_old, n);
-    Vec3 s = spring_old * c + cross(k, spring_old) + k * (dot(k, spring_old) * (2 * r * r));
-    const double t = q * r, cay = y * sm * m2;  // 1/(1 + t^2) = m2 / A
-    const double cs = (1 - t * t) * cay, sn = 2 * t * cay;
-    s = s * cs + cross(n, s) * sn + n * (dot(n, s) * (1 - cs));
-    spring = s - n * dot(s, n);
-  } else {
-    nm = n;
-  }
+  // Continuing contact. Leapfrog: vi, vj, wi, wj are the mid-step values that moved the pair from
+  // t - dt to t, so the slip and the twist of that step are taken about the mid-step normal; with it a
+  // rigid rotation gives zero slip to second order in dt (first order with the end-of-step normal).
+  // A new contact takes n itself as the old normal here (a finite, discarded value: no 0/0 in its lane).
+  const Vec3 no = select(in.was, in.normal, n);
+  const Vec3 m = no + n;
+  const double m2 = dot(m, m);
+  const double sm = std::sqrt(m2);
+  const Vec3 wsum = in.wi + in.wj;
+  const double q = 0.25 * par.dt * dot(wsum, m);  // t = theta/2 = q/|m|, theta = dt/2 (wi + wj).nm
+  const double A = m2 + q * q;
+  const double y = 1 / (sm * A);
+  const double r = y * A;  // 1/|m|
+  // Carry the spring with the frame: the minimal rotation n_old -> n (Rodrigues with k = n_old x n,
+  // 1/(1 + c) = 2 r^2), then the mean spin of the pair about n (Cayley: cos = (1 - t^2)/(1 + t^2),
+  // sin = 2 t/(1 + t^2)), then the projection onto the tangent plane (round-off only).
+  const Vec3 k = cross(no, n);
+  const double c = dot(no, n);
+  const Vec3& so = in.spring;
+  Vec3 s = so * c + cross(k, so) + k * (dot(k, so) * (2 * r * r));
+  const double t = q * r, cay = y * sm * m2;  // 1/(1 + t^2) = m2 / A
+  const double cs = (1 - t * t) * cay, sn = 2 * t * cay;
+  s = s * cs + cross(n, s) * sn + n * (dot(n, s) * (1 - cs));
+  // A new contact starts from a zero spring about its own normal.
+  const Vec3 nm = select(in.was, m * r, n);
+  Vec3 spring = select(in.was, s - n * dot(s, n), Vec3{});
   // Slip velocity of j's contact point relative to i's, in the current tangent plane.
-  const Vec3 vrel = dv - cross(wi * bi + wj * bj, nm);
+  const Vec3 vrel = in.dv - cross(in.wi * bi + in.wj * bj, nm);
   const Vec3 vt = vrel - n * dot(vrel, n);
   const Vec3 s0 = spring;
   spring += vt * (par.ks_ratio * kn * par.dt);
   const double cap = par.tan_phi * fn;
   const double s2 = dot(spring, spring);
-  out.slip = 0;
-  if (s2 > cap * cap) {
-    const Vec3 trial = spring;
-    spring *= cap / std::sqrt(s2);
-    out.slip = slip_dissipation(s0, trial, spring, par.ks_ratio * kn);
-  }
+  const bool slide = s2 > cap * cap;
+  const Vec3 trial = spring;
+  // Both are computed in every lane (an operation under a condition would keep the loop scalar on SSE2).
+  const double cut = cap / std::sqrt(s2);
+  spring *= slide ? cut : 1.0;  // x 1 is exact: the same bits as no scaling
+  const double dissipated = slip_dissipation(s0, trial, spring, par.ks_ratio * kn);
+  LawOut out;
+  out.slip = slide ? dissipated : 0.0;
   out.spring = spring;
   out.normal = n;
   out.f = spring - n * fn;
   const Vec3 tq = cross(n, spring);
   out.ti = tq * bi;
   out.tj = tq * bj;
-  return true;
+  return out;
 }
+
+// A block of pairs in contact, structure of arrays: the pair loop copies each touching pair's inputs
+// into a lane, the law runs over all lanes in one vectorised loop, and the outputs are scattered back.
+// Lanes past the filled count hold an earlier pair's inputs (or the finite start values): computed, not written.
+constexpr int lanes = 16;
+struct Block {
+  double lx[lanes], ly[lanes], lz[lanes], d[lanes], h[lanes], ri[lanes], rj[lanes];
+  double dvx[lanes], dvy[lanes], dvz[lanes], wix[lanes], wiy[lanes], wiz[lanes], wjx[lanes], wjy[lanes], wjz[lanes];
+  double sx[lanes], sy[lanes], sz[lanes], nx[lanes], ny[lanes], nz[lanes], was[lanes];
+  double fx[lanes], fy[lanes], fz[lanes], tix[lanes], tiy[lanes], tiz[lanes], tjx[lanes], tjy[lanes], tjz[lanes];
+  double slip[lanes];
+  uint32_t pair[lanes];
+};
+
+// The law over every lane (in place: spring and normal are overwritten with the new state). Compiled
+// for three instruction sets and chosen at load time by the CPU (GCC function multiversioning): 2, 4 or
+// 8 lanes per instruction. Every operation is an IEEE-rounded add, multiply, divide or square root, and
+// the file is compiled without contraction into fused multiply-adds (CMakeLists.txt), so all three give
+// the same bits.
+[[gnu::target_clones("avx512f", "avx2", "default")]] void law_block(const ContactParams& par_in, Block& b) {
+  const ContactParams par = par_in;  // a local copy: no aliasing with the block for the vectoriser
+  for (int q = 0; q < lanes; ++q) {
+    const LawIn in{{b.lx[q], b.ly[q], b.lz[q]},    {b.dvx[q], b.dvy[q], b.dvz[q]}, {b.wix[q], b.wiy[q], b.wiz[q]},
+                   {b.wjx[q], b.wjy[q], b.wjz[q]}, {b.sx[q], b.sy[q], b.sz[q]},    {b.nx[q], b.ny[q], b.nz[q]},
+                   b.d[q],
+                   b.h[q],
+                   b.ri[q],
+                   b.rj[q],
+                   b.was[q] != 0};
+    const LawOut o = contact_law(par, in);
+    b.sx[q] = o.spring.x, b.sy[q] = o.spring.y, b.sz[q] = o.spring.z;
+    b.nx[q] = o.normal.x, b.ny[q] = o.normal.y, b.nz[q] = o.normal.z;
+    b.fx[q] = o.f.x, b.fy[q] = o.f.y, b.fz[q] = o.f.z;
+    b.tix[q] = o.ti.x, b.tiy[q] = o.ti.y, b.tiz[q] = o.ti.z;
+    b.tjx[q] = o.tj.x, b.tjy[q] = o.tj.y, b.tjz[q] = o.tj.z;
+    b.slip[q] = o.slip;
+  }
+}
+
+void put(double* x, double* y, double* z, int q, const Vec3& v) { x[q] = v.x, y[q] = v.y, z[q] = v.z; }
 
 }  // namespace
 
 void ContactEvaluator::operator()(const Vec3& l, double ri, double rj, const Vec3& vi, const Vec3& vj, const Vec3& wi,
                                   const Vec3& wj, Vec3& spring, Vec3& normal, uint8_t& contact, double& gap, Vec3& f,
                                   Vec3& ti, Vec3& tj) const {
-  PairOut o;
-  if (contact_pair(par, l, ri, rj, vj - vi, wi, wj, spring, normal, contact != 0, gap, o)) {
+  const double d = std::sqrt(dot(l, l));
+  gap = d - ri - rj;
+  if (gap < par.roughness * 0.5 * (ri + rj)) {
+    const LawOut o = contact_law(par, {l, vj - vi, wi, wj, spring, normal, d, gap, ri, rj, contact != 0});
     spring = o.spring;
     normal = o.normal;
     f = o.f;
@@ -111,47 +155,66 @@ void contact_forces(const Box& box, const ContactParams& par, std::span<const Ve
                     std::span<const Vec3> omega, std::span<const double> radius, std::span<const uint8_t> body,
                     const ContactPairSpans& p) {
   parallel_ranges(p.i.size(), pair_grain_for(p.i.size()), [&](std::size_t begin, std::size_t end) {
+    Block b{};
+    for (int q = 0; q < lanes; ++q) b.d[q] = b.ri[q] = b.rj[q] = 1;  // no 1/0 in a lane never filled
+    int used = 0;
+    auto flush = [&] {
+      law_block(par, b);
+      for (int q = 0; q < used; ++q) {
+        const uint32_t k = b.pair[q];
+        p.spring[k] = {b.sx[q], b.sy[q], b.sz[q]};
+        p.normal[k] = {b.nx[q], b.ny[q], b.nz[q]};
+        p.force[k] = {b.fx[q], b.fy[q], b.fz[q]};
+        p.torque_i[k] = {b.tix[q], b.tiy[q], b.tiz[q]};
+        p.torque_j[k] = {b.tjx[q], b.tjy[q], b.tjz[q]};
+        p.contact[k] = 1;
+        if (!p.slip_work.empty()) p.slip_work[k] = b.slip[q];
+      }
+      used = 0;
+    };
     for (std::size_t k = begin; k < end; ++k) {
-      const uint32_t a = p.i[k], b = p.j[k];
-      const Vec3 raw = pos[b] - pos[a];
+      const uint32_t a = p.i[k], c = p.j[k];
+      const Vec3 raw = pos[c] - pos[a];
       const Vec3 l = box.min_image(raw);
-      const bool was = p.contact[k] != 0;
       p.branch[k] = l;
-      Vec3 dv = vel[b] - vel[a];
+      const double ri = radius[a], rj = radius[c];
+      const double d = std::sqrt(dot(l, l));
+      const double h = d - ri - rj;
+      p.gap[k] = h;
+      const bool was = p.contact[k] != 0;
+      double jump = 0;
       if (box.sheared()) {  // Lees-Edwards: j's image moves with the sheared cell it lies in
-        const double jump = box.image_vx(raw);
-        dv.x += jump;
+        jump = box.image_vx(raw);
         p.image_vx[k] = jump;
       }
-      PairOut o;
-      double gap;
-      bool touch;
-      if (body[a] != uint8_t(Body::free) && body[a] == body[b]) {
-        // Both glued to the same plate: they move rigidly together, no force acts between them.
-        gap = std::sqrt(dot(l, l)) - radius[a] - radius[b];
-        touch = false;
-      } else {
-        touch = contact_pair(par, l, radius[a], radius[b], dv, omega[a], omega[b], p.spring[k], p.normal[k], was, gap, o);
+      // Both glued to the same plate: they move rigidly together, no force acts between them.
+      const bool glued = body[a] != uint8_t(Body::free) && body[a] == body[c];
+      if (!glued && h < par.roughness * 0.5 * (ri + rj)) {
+        const int q = used++;
+        Vec3 dv = vel[c] - vel[a];
+        if (box.sheared()) dv.x += jump;
+        put(b.lx, b.ly, b.lz, q, l);
+        put(b.dvx, b.dvy, b.dvz, q, dv);
+        put(b.wix, b.wiy, b.wiz, q, omega[a]);
+        put(b.wjx, b.wjy, b.wjz, q, omega[c]);
+        put(b.sx, b.sy, b.sz, q, p.spring[k]);
+        put(b.nx, b.ny, b.nz, q, p.normal[k]);
+        b.d[q] = d, b.h[q] = h, b.ri[q] = ri, b.rj[q] = rj, b.was[q] = was;
+        b.pair[q] = uint32_t(k);
+        if (used == lanes) flush();
+        continue;
       }
-      p.gap[k] = gap;
       double slip = 0;
-      if (touch) {
-        slip = o.slip;
-        p.spring[k] = o.spring;
-        p.normal[k] = o.normal;
-        p.force[k] = o.f;
-        p.torque_i[k] = o.ti;
-        p.torque_j[k] = o.tj;
-        p.contact[k] = 1;
-      } else if (was) {
+      if (was) {
         // The contact opened (or both spheres were glued to one plate): the spring's stored energy is lost.
-        const double ks = par.ks_ratio * pair_stiffness(par.kn_over_r, radius[a], radius[b]);
+        const double ks = par.ks_ratio * pair_stiffness(par.kn_over_r, ri, rj);
         if (ks > 0) slip = dot(p.spring[k], p.spring[k]) / (2 * ks);
         p.contact[k] = 0;
         p.spring[k] = p.force[k] = p.torque_i[k] = p.torque_j[k] = {};
       }
       if (!p.slip_work.empty()) p.slip_work[k] = slip;
     }
+    if (used > 0) flush();
   });
 }
 
