@@ -151,71 +151,97 @@ void ContactEvaluator::operator()(const Vec3& l, double ri, double rj, const Vec
   }
 }
 
+namespace {
+
+// Raw pointers of one call's arrays, read into locals: the uint8_t stores of the contact flags may alias
+// anything, and through the spans they would make the compiler reload every base pointer after each one.
+struct PairArrays {
+  const Vec3 *pos, *vel, *omega;
+  const double* radius;
+  const uint8_t* body;
+  const uint32_t *i, *j;
+  Vec3 *spring, *normal, *branch, *force, *torque_i, *torque_j;
+  double *gap, *image_vx, *slip_work;  // slip_work: null when not recorded
+  uint8_t* contact;
+};
+
+// Pairs [begin, end): the branch, gap and opening of every pair here; the law of the touching ones in blocks.
+void contact_chunk(const Box box, const ContactParams par, const PairArrays a, std::size_t begin, std::size_t end) {
+  Block b{};
+  for (int q = 0; q < lanes; ++q) b.d[q] = b.ri[q] = b.rj[q] = 1;  // no 1/0 in a lane never filled
+  int used = 0;
+  auto flush = [&] {
+    law_block(par, b);
+    for (int q = 0; q < used; ++q) {
+      const uint32_t k = b.pair[q];
+      a.spring[k] = {b.sx[q], b.sy[q], b.sz[q]};
+      a.normal[k] = {b.nx[q], b.ny[q], b.nz[q]};
+      a.force[k] = {b.fx[q], b.fy[q], b.fz[q]};
+      a.torque_i[k] = {b.tix[q], b.tiy[q], b.tiz[q]};
+      a.torque_j[k] = {b.tjx[q], b.tjy[q], b.tjz[q]};
+      a.contact[k] = 1;
+      if (a.slip_work) a.slip_work[k] = b.slip[q];
+    }
+    used = 0;
+  };
+  const bool sheared = box.sheared();
+  for (std::size_t k = begin; k < end; ++k) {
+    const uint32_t pi = a.i[k], pj = a.j[k];
+    const Vec3 raw = a.pos[pj] - a.pos[pi];
+    const Vec3 l = box.min_image(raw);
+    a.branch[k] = l;
+    const double ri = a.radius[pi], rj = a.radius[pj];
+    const double d = std::sqrt(dot(l, l));
+    const double h = d - ri - rj;
+    a.gap[k] = h;
+    const bool was = a.contact[k] != 0;
+    double jump = 0;
+    if (sheared) {  // Lees-Edwards: j's image moves with the sheared cell it lies in
+      jump = box.image_vx(raw);
+      a.image_vx[k] = jump;
+    }
+    // Both glued to the same plate: they move rigidly together, no force acts between them.
+    const bool glued = a.body[pi] != uint8_t(Body::free) && a.body[pi] == a.body[pj];
+    if (!glued && h < par.roughness * 0.5 * (ri + rj)) {
+      const int q = used++;
+      Vec3 dv = a.vel[pj] - a.vel[pi];
+      if (sheared) dv.x += jump;
+      put(b.lx, b.ly, b.lz, q, l);
+      put(b.dvx, b.dvy, b.dvz, q, dv);
+      put(b.wix, b.wiy, b.wiz, q, a.omega[pi]);
+      put(b.wjx, b.wjy, b.wjz, q, a.omega[pj]);
+      put(b.sx, b.sy, b.sz, q, a.spring[k]);
+      put(b.nx, b.ny, b.nz, q, a.normal[k]);
+      b.d[q] = d, b.h[q] = h, b.ri[q] = ri, b.rj[q] = rj, b.was[q] = was;
+      b.pair[q] = uint32_t(k);
+      if (used == lanes) flush();
+      continue;
+    }
+    double slip = 0;
+    if (was) {
+      // The contact opened (or both spheres were glued to one plate): the spring's stored energy is lost.
+      const double ks = par.ks_ratio * pair_stiffness(par.kn_over_r, ri, rj);
+      if (ks > 0) slip = dot(a.spring[k], a.spring[k]) / (2 * ks);
+      a.contact[k] = 0;
+      a.spring[k] = a.force[k] = a.torque_i[k] = a.torque_j[k] = {};
+    }
+    if (a.slip_work) a.slip_work[k] = slip;
+  }
+  if (used > 0) flush();
+}
+
+}  // namespace
+
 void contact_forces(const Box& box, const ContactParams& par, std::span<const Vec3> pos, std::span<const Vec3> vel,
                     std::span<const Vec3> omega, std::span<const double> radius, std::span<const uint8_t> body,
                     const ContactPairSpans& p) {
-  parallel_ranges(p.i.size(), pair_grain_for(p.i.size()), [&](std::size_t begin, std::size_t end) {
-    Block b{};
-    for (int q = 0; q < lanes; ++q) b.d[q] = b.ri[q] = b.rj[q] = 1;  // no 1/0 in a lane never filled
-    int used = 0;
-    auto flush = [&] {
-      law_block(par, b);
-      for (int q = 0; q < used; ++q) {
-        const uint32_t k = b.pair[q];
-        p.spring[k] = {b.sx[q], b.sy[q], b.sz[q]};
-        p.normal[k] = {b.nx[q], b.ny[q], b.nz[q]};
-        p.force[k] = {b.fx[q], b.fy[q], b.fz[q]};
-        p.torque_i[k] = {b.tix[q], b.tiy[q], b.tiz[q]};
-        p.torque_j[k] = {b.tjx[q], b.tjy[q], b.tjz[q]};
-        p.contact[k] = 1;
-        if (!p.slip_work.empty()) p.slip_work[k] = b.slip[q];
-      }
-      used = 0;
-    };
-    for (std::size_t k = begin; k < end; ++k) {
-      const uint32_t a = p.i[k], c = p.j[k];
-      const Vec3 raw = pos[c] - pos[a];
-      const Vec3 l = box.min_image(raw);
-      p.branch[k] = l;
-      const double ri = radius[a], rj = radius[c];
-      const double d = std::sqrt(dot(l, l));
-      const double h = d - ri - rj;
-      p.gap[k] = h;
-      const bool was = p.contact[k] != 0;
-      double jump = 0;
-      if (box.sheared()) {  // Lees-Edwards: j's image moves with the sheared cell it lies in
-        jump = box.image_vx(raw);
-        p.image_vx[k] = jump;
-      }
-      // Both glued to the same plate: they move rigidly together, no force acts between them.
-      const bool glued = body[a] != uint8_t(Body::free) && body[a] == body[c];
-      if (!glued && h < par.roughness * 0.5 * (ri + rj)) {
-        const int q = used++;
-        Vec3 dv = vel[c] - vel[a];
-        if (box.sheared()) dv.x += jump;
-        put(b.lx, b.ly, b.lz, q, l);
-        put(b.dvx, b.dvy, b.dvz, q, dv);
-        put(b.wix, b.wiy, b.wiz, q, omega[a]);
-        put(b.wjx, b.wjy, b.wjz, q, omega[c]);
-        put(b.sx, b.sy, b.sz, q, p.spring[k]);
-        put(b.nx, b.ny, b.nz, q, p.normal[k]);
-        b.d[q] = d, b.h[q] = h, b.ri[q] = ri, b.rj[q] = rj, b.was[q] = was;
-        b.pair[q] = uint32_t(k);
-        if (used == lanes) flush();
-        continue;
-      }
-      double slip = 0;
-      if (was) {
-        // The contact opened (or both spheres were glued to one plate): the spring's stored energy is lost.
-        const double ks = par.ks_ratio * pair_stiffness(par.kn_over_r, ri, rj);
-        if (ks > 0) slip = dot(p.spring[k], p.spring[k]) / (2 * ks);
-        p.contact[k] = 0;
-        p.spring[k] = p.force[k] = p.torque_i[k] = p.torque_j[k] = {};
-      }
-      if (!p.slip_work.empty()) p.slip_work[k] = slip;
-    }
-    if (used > 0) flush();
-  });
+  const PairArrays a{pos.data(),      vel.data(),        omega.data(),  radius.data(),
+                     body.data(),     p.i.data(),        p.j.data(),    p.spring.data(),
+                     p.normal.data(), p.branch.data(),   p.force.data(), p.torque_i.data(),
+                     p.torque_j.data(), p.gap.data(),    p.image_vx.data(),
+                     p.slip_work.empty() ? nullptr : p.slip_work.data(), p.contact.data()};
+  parallel_ranges(p.i.size(), pair_grain_for(p.i.size()),
+                  [&](std::size_t begin, std::size_t end) { contact_chunk(box, par, a, begin, end); });
 }
 
 }  // namespace densus
