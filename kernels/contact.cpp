@@ -165,25 +165,30 @@ struct PairArrays {
   uint8_t* contact;
 };
 
+// The block's results to their pairs (the first `used` lanes). The arrays come by value and are read into
+// locals, so the flag stores (uint8_t may alias anything) do not force a reload of every pointer.
+void scatter(const Block& b, int used, const PairArrays a) {
+  Vec3 *spring = a.spring, *normal = a.normal, *force = a.force, *ti = a.torque_i, *tj = a.torque_j;
+  double* slip_work = a.slip_work;
+  uint8_t* contact = a.contact;
+  for (int q = 0; q < used; ++q) {
+    const uint32_t k = b.pair[q];
+    spring[k] = {b.sx[q], b.sy[q], b.sz[q]};
+    normal[k] = {b.nx[q], b.ny[q], b.nz[q]};
+    force[k] = {b.fx[q], b.fy[q], b.fz[q]};
+    ti[k] = {b.tix[q], b.tiy[q], b.tiz[q]};
+    tj[k] = {b.tjx[q], b.tjy[q], b.tjz[q]};
+    contact[k] = 1;
+    if (slip_work) slip_work[k] = b.slip[q];
+  }
+}
+
 // Pairs [begin, end): the branch, gap and opening of every pair here; the law of the touching ones in blocks.
 void contact_chunk(const Box box, const ContactParams par, const PairArrays a, std::size_t begin, std::size_t end) {
   Block b{};
   for (int q = 0; q < lanes; ++q) b.d[q] = b.ri[q] = b.rj[q] = 1;  // no 1/0 in a lane never filled
   int used = 0;
-  auto flush = [&] {
-    law_block(par, b);
-    for (int q = 0; q < used; ++q) {
-      const uint32_t k = b.pair[q];
-      a.spring[k] = {b.sx[q], b.sy[q], b.sz[q]};
-      a.normal[k] = {b.nx[q], b.ny[q], b.nz[q]};
-      a.force[k] = {b.fx[q], b.fy[q], b.fz[q]};
-      a.torque_i[k] = {b.tix[q], b.tiy[q], b.tiz[q]};
-      a.torque_j[k] = {b.tjx[q], b.tjy[q], b.tjz[q]};
-      a.contact[k] = 1;
-      if (a.slip_work) a.slip_work[k] = b.slip[q];
-    }
-    used = 0;
-  };
+  const double half_roughness = par.roughness * 0.5;  // eps = roughness 0.5 (a_i + a_j), as in contact_law
   const bool sheared = box.sheared();
   for (std::size_t k = begin; k < end; ++k) {
     const uint32_t pi = a.i[k], pj = a.j[k];
@@ -202,7 +207,7 @@ void contact_chunk(const Box box, const ContactParams par, const PairArrays a, s
     }
     // Both glued to the same plate: they move rigidly together, no force acts between them.
     const bool glued = a.body[pi] != uint8_t(Body::free) && a.body[pi] == a.body[pj];
-    if (!glued && h < par.roughness * 0.5 * (ri + rj)) {
+    if (!glued && h < half_roughness * (ri + rj)) {
       const int q = used++;
       Vec3 dv = a.vel[pj] - a.vel[pi];
       if (sheared) dv.x += jump;
@@ -214,7 +219,11 @@ void contact_chunk(const Box box, const ContactParams par, const PairArrays a, s
       put(b.nx, b.ny, b.nz, q, a.normal[k]);
       b.d[q] = d, b.h[q] = h, b.ri[q] = ri, b.rj[q] = rj, b.was[q] = was;
       b.pair[q] = uint32_t(k);
-      if (used == lanes) flush();
+      if (used == lanes) {
+        law_block(par, b);
+        scatter(b, used, a);
+        used = 0;
+      }
       continue;
     }
     double slip = 0;
@@ -227,7 +236,10 @@ void contact_chunk(const Box box, const ContactParams par, const PairArrays a, s
     }
     if (a.slip_work) a.slip_work[k] = slip;
   }
-  if (used > 0) flush();
+  if (used > 0) {
+    law_block(par, b);
+    scatter(b, used, a);
+  }
 }
 
 }  // namespace
