@@ -94,6 +94,7 @@ inline Vec3 select(bool c, const Vec3& a, const Vec3& b) { return {c ? a.x : b.x
 // into a lane, the law runs over all lanes in one vectorised loop, and the outputs are scattered back.
 // Lanes past the filled count hold an earlier pair's inputs (or the finite start values): computed, not written.
 constexpr int lanes = 16;
+constexpr std::size_t prefetch_distance = 16;  // pairs ahead
 struct Block {
   double lx[lanes], ly[lanes], lz[lanes], d[lanes], h[lanes], ri[lanes], rj[lanes];
   double dvx[lanes], dvy[lanes], dvz[lanes], wix[lanes], wiy[lanes], wiz[lanes], wjx[lanes], wjy[lanes], wjz[lanes];
@@ -192,6 +193,12 @@ void contact_chunk(const Box box, const ContactParams par, const PairArrays a, s
   const bool sheared = box.sheared();
   for (std::size_t k = begin; k < end; ++k) {
     const uint32_t pi = a.i[k], pj = a.j[k];
+    if (k + prefetch_distance < end) {  // j's rows are scattered (i's are sequential): ask for them early
+      const uint32_t pf = a.j[k + prefetch_distance];
+      __builtin_prefetch(a.pos + pf);
+      __builtin_prefetch(a.vel + pf);
+      __builtin_prefetch(a.omega + pf);
+    }
     const Vec3 raw = a.pos[pj] - a.pos[pi];
     const Vec3 l = box.min_image(raw);
     a.branch[k] = l;
