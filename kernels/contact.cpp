@@ -112,8 +112,12 @@ struct Block {
 [[gnu::target_clones("avx512f", "avx2", "default")]] void law_block(const ContactParams& par_in, Block& b) {
   const ContactParams par = par_in;  // a local copy: no aliasing with the block for the vectoriser
   for (int q = 0; q < lanes; ++q) {
-    const LawIn in{{b.lx[q], b.ly[q], b.lz[q]},    {b.dvx[q], b.dvy[q], b.dvz[q]}, {b.wix[q], b.wiy[q], b.wiz[q]},
-                   {b.wjx[q], b.wjy[q], b.wjz[q]}, {b.sx[q], b.sy[q], b.sz[q]},    {b.nx[q], b.ny[q], b.nz[q]},
+    const LawIn in{{b.lx[q], b.ly[q], b.lz[q]},
+                   {b.dvx[q], b.dvy[q], b.dvz[q]},
+                   {b.wix[q], b.wiy[q], b.wiz[q]},
+                   {b.wjx[q], b.wjy[q], b.wjz[q]},
+                   {b.sx[q], b.sy[q], b.sz[q]},
+                   {b.nx[q], b.ny[q], b.nz[q]},
                    b.d[q],
                    b.h[q],
                    b.ri[q],
@@ -130,29 +134,6 @@ struct Block {
 }
 
 void put(double* x, double* y, double* z, int q, const Vec3& v) { x[q] = v.x, y[q] = v.y, z[q] = v.z; }
-
-}  // namespace
-
-void ContactEvaluator::operator()(const Vec3& l, double ri, double rj, const Vec3& vi, const Vec3& vj, const Vec3& wi,
-                                  const Vec3& wj, Vec3& spring, Vec3& normal, uint8_t& contact, double& gap, Vec3& f,
-                                  Vec3& ti, Vec3& tj) const {
-  const double d = std::sqrt(dot(l, l));
-  gap = d - ri - rj;
-  if (gap < par.roughness * 0.5 * (ri + rj)) {
-    const LawOut o = contact_law(par, {l, vj - vi, wi, wj, spring, normal, d, gap, ri, rj, contact != 0});
-    spring = o.spring;
-    normal = o.normal;
-    f = o.f;
-    ti = o.ti;
-    tj = o.tj;
-    contact = 1;
-  } else {
-    contact = 0;
-    spring = f = ti = tj = {};
-  }
-}
-
-namespace {
 
 // Raw pointers of one call's arrays, read into locals: the uint8_t stores of the contact flags may alias
 // anything, and through the spans they would make the compiler reload every base pointer after each one.
@@ -251,14 +232,34 @@ void contact_chunk(const Box box, const ContactParams par, const PairArrays a, s
 
 }  // namespace
 
+void ContactEvaluator::operator()(const Vec3& l, double ri, double rj, const Vec3& vi, const Vec3& vj, const Vec3& wi,
+                                  const Vec3& wj, Vec3& spring, Vec3& normal, uint8_t& contact, double& gap, Vec3& f,
+                                  Vec3& ti, Vec3& tj) const {
+  const double d = std::sqrt(dot(l, l));
+  gap = d - ri - rj;
+  if (gap < par.roughness * 0.5 * (ri + rj)) {
+    const LawOut o = contact_law(par, {l, vj - vi, wi, wj, spring, normal, d, gap, ri, rj, contact != 0});
+    spring = o.spring;
+    normal = o.normal;
+    f = o.f;
+    ti = o.ti;
+    tj = o.tj;
+    contact = 1;
+  } else {
+    contact = 0;
+    spring = f = ti = tj = {};
+  }
+}
+
 void contact_forces(const Box& box, const ContactParams& par, std::span<const Vec3> pos, std::span<const Vec3> vel,
                     std::span<const Vec3> omega, std::span<const double> radius, std::span<const uint8_t> body,
                     const ContactPairSpans& p) {
-  const PairArrays a{pos.data(),      vel.data(),        omega.data(),  radius.data(),
-                     body.data(),     p.i.data(),        p.j.data(),    p.spring.data(),
-                     p.normal.data(), p.branch.data(),   p.force.data(), p.torque_i.data(),
-                     p.torque_j.data(), p.gap.data(),    p.image_vx.data(),
-                     p.slip_work.empty() ? nullptr : p.slip_work.data(), p.contact.data()};
+  const PairArrays a{
+      pos.data(),        vel.data(),      omega.data(),      radius.data(),
+      body.data(),       p.i.data(),      p.j.data(),        p.spring.data(),
+      p.normal.data(),   p.branch.data(), p.force.data(),    p.torque_i.data(),
+      p.torque_j.data(), p.gap.data(),    p.image_vx.data(), p.slip_work.empty() ? nullptr : p.slip_work.data(),
+      p.contact.data()};
   parallel_ranges(p.i.size(), pair_grain_for(p.i.size()),
                   [&](std::size_t begin, std::size_t end) { contact_chunk(box, par, a, begin, end); });
 }
