@@ -94,7 +94,9 @@ inline Vec3 select(bool c, const Vec3& a, const Vec3& b) { return {c ? a.x : b.x
 // into a lane, the law runs over all lanes in one vectorised loop, and the outputs are scattered back.
 // Lanes past the filled count hold an earlier pair's inputs (or the finite start values): computed, not written.
 constexpr int lanes = 16;
-constexpr std::size_t prefetch_distance = 16;  // pairs ahead
+// Software prefetch of j's rows, pairs ahead; only for pair lists past the L2 cache (N = 8000: 29 000 pairs,
+// -3 % per pair; N = 64000: -15 %; at N = 1000 it only adds instructions).
+constexpr std::size_t prefetch_distance = 16, prefetch_min_pairs = 16384;
 struct Block {
   double lx[lanes], ly[lanes], lz[lanes], d[lanes], h[lanes], ri[lanes], rj[lanes];
   double dvx[lanes], dvy[lanes], dvz[lanes], wix[lanes], wiy[lanes], wiz[lanes], wjx[lanes], wjy[lanes], wjz[lanes];
@@ -145,6 +147,7 @@ struct PairArrays {
   Vec3 *spring, *normal, *branch, *force, *torque_i, *torque_j;
   double *gap, *image_vx, *slip_work;  // slip_work: null when not recorded
   uint8_t* contact;
+  bool prefetch;  // the list is long enough for the prefetch to pay (prefetch_min_pairs)
 };
 
 // The block's results to their pairs (the first `used` lanes). The arrays come by value and are read into
@@ -174,7 +177,7 @@ void contact_chunk(const Box box, const ContactParams par, const PairArrays a, s
   const bool sheared = box.sheared();
   for (std::size_t k = begin; k < end; ++k) {
     const uint32_t pi = a.i[k], pj = a.j[k];
-    if (k + prefetch_distance < end) {  // j's rows are scattered (i's are sequential): ask for them early
+    if (a.prefetch && k + prefetch_distance < end) {  // j's rows are scattered (i's are sequential): ask for them early
       const uint32_t pf = a.j[k + prefetch_distance];
       __builtin_prefetch(a.pos + pf);
       __builtin_prefetch(a.vel + pf);
@@ -254,12 +257,15 @@ void ContactEvaluator::operator()(const Vec3& l, double ri, double rj, const Vec
 void contact_forces(const Box& box, const ContactParams& par, std::span<const Vec3> pos, std::span<const Vec3> vel,
                     std::span<const Vec3> omega, std::span<const double> radius, std::span<const uint8_t> body,
                     const ContactPairSpans& p) {
-  const PairArrays a{
-      pos.data(),        vel.data(),      omega.data(),      radius.data(),
-      body.data(),       p.i.data(),      p.j.data(),        p.spring.data(),
-      p.normal.data(),   p.branch.data(), p.force.data(),    p.torque_i.data(),
-      p.torque_j.data(), p.gap.data(),    p.image_vx.data(), p.slip_work.empty() ? nullptr : p.slip_work.data(),
-      p.contact.data()};
+  const PairArrays a{pos.data(),        vel.data(),
+                     omega.data(),      radius.data(),
+                     body.data(),       p.i.data(),
+                     p.j.data(),        p.spring.data(),
+                     p.normal.data(),   p.branch.data(),
+                     p.force.data(),    p.torque_i.data(),
+                     p.torque_j.data(), p.gap.data(),
+                     p.image_vx.data(), p.slip_work.empty() ? nullptr : p.slip_work.data(),
+                     p.contact.data(),  p.i.size() >= prefetch_min_pairs};
   parallel_ranges(p.i.size(), pair_grain_for(p.i.size()),
                   [&](std::size_t begin, std::size_t end) { contact_chunk(box, par, a, begin, end); });
 }
