@@ -111,7 +111,13 @@ struct Block {
 // 8 lanes per instruction. Every operation is an IEEE-rounded add, multiply, divide or square root, and
 // the file is compiled without contraction into fused multiply-adds (CMakeLists.txt), so all three give
 // the same bits.
-[[gnu::target_clones("avx512f", "avx2", "default")]] void law_block(const ContactParams& par_in, Block& b) {
+// Sanitizer builds keep the one portable version (an ifunc resolver runs before the sanitizer's runtime is up).
+#if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)
+#define DENSUS_LAW_CLONES
+#else
+#define DENSUS_LAW_CLONES [[gnu::target_clones("avx512f", "avx2", "default")]]
+#endif
+DENSUS_LAW_CLONES void law_block(const ContactParams& par_in, Block& b) {
   const ContactParams par = par_in;  // a local copy: no aliasing with the block for the vectoriser
   for (int q = 0; q < lanes; ++q) {
     const LawIn in{{b.lx[q], b.ly[q], b.lz[q]},
