@@ -6,12 +6,17 @@
 // Eigen's wrapper does), cholmod_solve2 with reused workspace, and the two triangular sweeps without the
 // permutation; then warm-started preconditioned CG over a sequence of correlated right-hand sides, with its
 // error against the direct solve. CPU time of this thread, medians. Usage: densus_bench_solve [--no-cg] [N ...]
+// --topology: how much of the triangulation survives a displacement of every sphere by d mean radii in a
+// random direction (the question whether a rebuild could keep the symbolic factorisation, which needs the
+// same pores and throats): the fraction of the real cells found again, and whether the set is identical.
 #include <cholmod.h>
 #include <time.h>
 
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCore>
 #include <algorithm>
+#include <array>
+#include <iterator>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
@@ -228,19 +233,64 @@ void run(int n, bool cg_too) {
   cholmod_free_triplet(&T, &cm);
   cholmod_finish(&cm);
 }
+// Real cells as sorted (particle, image shift) quadruples: the same pore whatever CGAL's cell order.
+std::vector<std::array<int64_t, 4>> cell_keys(const TriMesh& m) {
+  std::vector<std::array<int64_t, 4>> keys;
+  for (int32_t c : m.real_cells) {
+    std::array<int64_t, 4> k;
+    for (std::size_t j = 0; j < 4; ++j) {
+      const auto v = std::size_t(m.cell_vertex[std::size_t(c)][j]);
+      k[j] = (int64_t(m.vertex_particle[v]) + 2) * 16 + (m.vertex_sx[v] + 2) * 4 + (m.vertex_sz[v] + 2);
+    }
+    std::sort(k.begin(), k.end());
+    keys.push_back(k);
+  }
+  std::sort(keys.begin(), keys.end());
+  return keys;
+}
+
+void topology(int n) {
+  const testing::Packing p = testing::random_packing(n, 0.6, 1, 0.2, 300, 1e-2);
+  double rmean = 0;
+  for (double r : p.radius) rmean += r / double(p.radius.size());
+  PoreFlow f0;
+  f0.rebuild(p.box, p.pos, p.radius, p.y_bottom, p.y_top, FlowParams{});
+  const auto k0 = cell_keys(f0.mesh());
+  for (double d : {0.001, 0.01, 0.02, 0.05, 0.1, 0.15, 0.2, 0.4}) {
+    std::mt19937_64 rng(11);
+    std::normal_distribution<double> g;
+    std::vector<Vec3> q = p.pos;
+    for (Vec3& x : q) {
+      Vec3 u{g(rng), g(rng), g(rng)};
+      x += u * (d * rmean / std::sqrt(norm2(u)));
+    }
+    PoreFlow f;
+    f.rebuild(p.box, q, p.radius, p.y_bottom, p.y_top, FlowParams{});
+    const auto k1 = cell_keys(f.mesh());
+    std::vector<std::array<int64_t, 4>> common;
+    std::set_intersection(k0.begin(), k0.end(), k1.begin(), k1.end(), std::back_inserter(common));
+    std::printf(
+        "N = %d, displacement %.3f mean radii: %zu of %zu real cells kept (%.1f %%), %zu new cells, "
+        "same triangulation: %s\n",
+        n, d, common.size(), k0.size(), 100.0 * double(common.size()) / double(k0.size()), k1.size() - common.size(),
+        common.size() == k0.size() && k1.size() == k0.size() ? "yes" : "no");
+  }
+}
 }  // namespace
 
 int main(int argc, char** argv) {
   single_threaded_blas();
-  bool cg = true;
+  bool cg = true, topo = false;
   std::vector<int> sizes;
   for (int a = 1; a < argc; ++a) {
     if (std::string(argv[a]) == "--no-cg")
       cg = false;
+    else if (std::string(argv[a]) == "--topology")
+      topo = true;
     else
       sizes.push_back(std::atoi(argv[a]));
   }
   if (sizes.empty()) sizes.push_back(1000);
   if (std::getenv("DENSUS_SOLVE_HEADER_ONLY")) reps_only_header = true;
-  for (int n : sizes) run(n, cg);
+  for (int n : sizes) topo ? topology(n) : run(n, cg);
 }

@@ -16,10 +16,43 @@ namespace densus {
 // cut-off (if any) from h < cutoff a.
 double pair_range(const Settings& set) { return 1 + 0.5 * std::max(set.contact.roughness, set.lub.cutoff); }
 
+namespace {
+// fluid.rebuild = "edges": the pore network (and the lubrication edges taken from its mesh) is kept across
+// pair-list rebuilds until its own criterion fires.
+bool kept_network(const Settings& set, const World& w) {
+  return set.fluid_coupling && set.flow_rebuild_edges && w.phase == Phase::shear;
+}
+
+// The kept network is stale when a pore edge between two spheres changed by more than twice the rebuild
+// displacement (the relative displacement the per-sphere tolerance allows); lubrication.rebuild_interval
+// does not apply (the restart does not keep the build's step).
+// This measures the mesh's own distortion, affine shear included, where the Verlet bound on the pair list
+// (2 max|non-affine displacement| + strain * reach) over-estimates it: the pair list needs a bound over
+// every pair within reach, the network only its edges. Depends only on the build inputs and the current
+// positions, so a restart (which rebuilds the same network) decides the same.
+bool network_due(const Settings& set, const World& w) {
+  if (!w.fluid.flow) return true;
+  return w.fluid.flow->edge_change(w.p.pos) > 2 * set.tri_rebuild_displacement * set.radius_mean;
+}
+}  // namespace
+
+void restore_pore_flow(const Settings& set, World& w) {
+  Fluid& f = w.fluid;
+  if (f.flow || !set.fluid_coupling || w.phase != Phase::shear) return;
+  if (f.build_pos.size() == w.p.size())
+    rebuild_pore_flow(set, w, &f.build_pos, f.build_y);
+  else
+    rebuild_pore_flow(set, w);
+}
+
 void rebuild_neighbours(const Settings& set, World& w) {
+  // A kept network (fluid.rebuild = "edges") is rebuilt only when its own criterion says so; the pair
+  // list is rebuilt alone otherwise, with the kept mesh's edges (and without reordering: the mesh holds the
+  // particle indices).
+  const bool keep = kept_network(set, w) && !network_due(set, w);
   // Space-filling-curve order first (cells of one mean diameter), so the new list and the triangulation
   // are built on the new indices; the old pair state is remapped onto them for the carry-over.
-  if (set.reorder) {
+  if (set.reorder && !keep) {
     const std::vector<uint32_t> order = space_order(w, 2 * set.radius_mean);
     if (!order.empty()) reorder_world(w, order);
   }
@@ -31,7 +64,7 @@ void rebuild_neighbours(const Settings& set, World& w) {
     const auto t0 = std::chrono::steady_clock::now();
     TriangulationEdges tri;
     if (set.fluid_coupling) {  // one kept triangulation serves the pores and the lubrication edges
-      rebuild_pore_flow(set, w);
+      if (!keep) rebuild_pore_flow(set, w);
       if (set.triangulation) tri = mesh_edges(w.fluid.flow->mesh());
     } else {
       if (!w.mesh) w.mesh = std::make_shared<Triangulation>();
@@ -40,7 +73,7 @@ void rebuild_neighbours(const Settings& set, World& w) {
     }
     if (set.triangulation) merge_pair_lists(cand.i, cand.j, tri.i, tri.j, edge);
     w.triangulation_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    ++w.triangulation_builds;
+    if (!keep) ++w.triangulation_builds;
   }
   w.pairs.lubricated = set.lubrication;
   rebuild_pairs(w.pairs, std::move(cand.i), std::move(cand.j));
@@ -123,8 +156,9 @@ void rebuild_pore_flow(const Settings& set, World& w, const std::vector<Vec3>* b
 
 bool rebuild_due(const Settings& set, const World& w) {
   if (w.ref_pos.size() != w.p.size()) return true;
+  if (kept_network(set, w) && network_due(set, w)) return true;
   double limit = 0.5 * set.skin * set.radius_mean;
-  if (meshed(set) && w.phase == Phase::shear) {
+  if (meshed(set) && w.phase == Phase::shear && !kept_network(set, w)) {
     limit = std::min(limit, set.tri_rebuild_displacement * set.radius_mean);
     if (set.tri_rebuild_interval > 0 && w.step - w.ref_step >= set.tri_rebuild_interval) return true;
   }

@@ -117,6 +117,10 @@ Settings derive_settings(const Scene& s) {
     t.flow.bc[b] = {bc == "pressure", s.real(std::string(side[b]) + "_pressure")};
   }
   t.flow.clamp_lo = s.real("fluid.conductance_floor");
+  const std::string rebuild = s.text("fluid.rebuild");
+  if (rebuild != "displacement" && rebuild != "edges")
+    throw SceneError(s.at("fluid.rebuild") + "expected \"displacement\" or \"edges\", got \"" + rebuild + "\"");
+  t.flow_rebuild_edges = rebuild == "edges";
   t.flow.gradient = {s.real("fluid.gradient_x"), 0, s.real("fluid.gradient_z")};
   return t;
 }

@@ -47,6 +47,9 @@ struct Settings {
   double lub_step_factor = 0.2, dt_lub = 0;
   // DEM-PFV coupling (fluid.coupling with a viscosity): the pore network on the kept triangulation
   bool fluid_coupling = false;
+  // fluid.rebuild = "edges": the kept network is rebuilt when a pore edge stretched (neighbour_rebuild.cpp),
+  // the pair list alone on its skin; "displacement": both together on the Verlet bound.
+  bool flow_rebuild_edges = false;
   FlowParams flow;  // its viscosity is Settings::viscosity, known once the shear rate is (taken at each build)
   double target_mu_err = 0;        // run.target_mu_err: stop once the steady mu has this standard error (0: off)
   double target_mu_rel_err = 0;    // run.target_mu_rel_err: the same as a fraction of mu (0: off)

@@ -109,6 +109,26 @@ void PoreFlow::solve(std::span<const Vec3> pos, std::span<const Vec3> vel, doubl
     if (unknown_[r] >= 0) p_[r] = x_[std::size_t(unknown_[r])];
 }
 
+double PoreFlow::edge_change(std::span<const Vec3> pos) {
+  const TriMesh& m = tri_.mesh();
+  if (net_.size() == 0) return 0;
+  vertex_positions(m, pos, xv_check_);
+  double worst = 0;
+  for (std::size_t r = 0; r < net_.size(); ++r) {
+    const auto& v = net_.vertex[r];
+    const auto& pl = net_.plate[r];
+    for (std::size_t a = 0; a < 4; ++a) {
+      if (pl[a] >= 0) continue;
+      for (std::size_t b = a + 1; b < 4; ++b) {
+        if (pl[b] >= 0) continue;
+        const auto va = std::size_t(v[a]), vb = std::size_t(v[b]);
+        worst = std::max(worst, norm2((xv_check_[vb] - xv_check_[va]) - (m.vertex_pos[vb] - m.vertex_pos[va])));
+      }
+    }
+  }
+  return std::sqrt(worst);
+}
+
 double PoreFlow::mean_pressure() const {
   double s = 0, w = 0;
   for (std::size_t r = 0; r < p_.size(); ++r) {

@@ -64,6 +64,12 @@ class PoreFlow {
   };
   Balance balance() const;
 
+  // How far the network's geometry has drifted since the build: the largest change of a pore edge vector
+  // between two spheres, |(x_b - x_a) - (x_b - x_a)_build| (length; plate slots excluded: the glued layers
+  // move with their plate). It bounds the change of every pore's shape, hence of the volumes' gradients,
+  // the throat areas and the power centres that the kept conductances and force vectors were built on.
+  double edge_change(std::span<const Vec3> pos);
+
   std::span<const double> pressure() const { return p_; }
   std::span<const double> volume() const { return volume_; }     // at the last solve
   std::span<const double> volume_rate() const { return rate_; }  // dV/dt = E v at the last solve
@@ -91,7 +97,7 @@ class PoreFlow {
   std::vector<double> p_fixed_;   // imposed pressures (Dirichlet pores)
   std::vector<double> b_static_;  // right-hand side from imposed pressures and the gradient
   std::vector<double> p_, volume_, rate_, b_, x_;
-  std::vector<Vec3> xv_, build_pos_;
+  std::vector<Vec3> xv_, xv_check_, build_pos_;
   double wall_[2] = {0, 0};
 };
 

@@ -9,9 +9,11 @@
 #include <random>
 #include <string>
 
+#include "tests/run_helpers.hpp"
 #include "tests/scratch.hpp"
 #include "ecs/io/h5.hpp"
 #include "ecs/io/scene.hpp"
+#include "ecs/io/snapshot.hpp"
 #include "ecs/settings.hpp"
 #include "ecs/simulation.hpp"
 #include "flow/pore_flow.hpp"
@@ -42,7 +44,9 @@ std::unique_ptr<Simulation> lattice(const std::string& velocity, double viscosit
   const std::string text = "[particles]\ninline = [" + rows +
                            "]\n[box]\nlength_x = 0.2\nlength_z = 0.2\nheight = 0.3\n[prepare]\nenabled = false\n"
                            "[shear]\nservo = false\nshear_rate = 0.0\nglue_gap = -1.0\n"
-                           "[fluid]\nviscosity = " + std::to_string(viscosity) + "\ncoupling = true\nalpha = 100.0\n"
+                           "[fluid]\nviscosity = " +
+                           std::to_string(viscosity) +
+                           "\ncoupling = true\nalpha = 100.0\n"
                            "[lubrication]\npairs = \"triangulation\"\n[run]\nsteps = 3\nobserve_interval = 1\n";
   auto sim = std::make_unique<Simulation>(load_scene_text(text, "lattice.toml"), RunOptions{});
   sim->setup_particles();
@@ -106,7 +110,14 @@ TEST(PoreFlowCoupling, SigmaXyWithFluidAgreesWithTx) {
   const char* text =
       "[particles]\ncount = 300\nseed = 11\n[shear]\ninertial_number = 0.14\n"
       "[fluid]\nviscous_number = 0.2\ncoupling = true\nalpha = 100.0\n[lubrication]\npairs = \"triangulation\"\n"
-      "[run]\nsteps = 3000\nobserve_interval = 20\nguard_overlap = 0.5\n[output]\nprogress = false\n";  // the coupled start-up transient compresses contacts (delta/a about 0.25 at N = 300)
+      "[run]\nsteps = 3000\nobserve_interval = 20\nguard_overlap = 0.5\n[output]\nprogress = false\n";  // the coupled
+                                                                                                        // start-up
+                                                                                                        // transient
+                                                                                                        // compresses
+                                                                                                        // contacts
+                                                                                                        // (delta/a
+                                                                                                        // about 0.25 at
+                                                                                                        // N = 300)
   RunOptions opt;
   opt.out_dir = scratch_dir("pfv_stress");
   opt.quiet = true;
@@ -179,4 +190,44 @@ TEST(PoreFlowCoupling, SceneKeysAndErrors) {
     EXPECT_NE(std::string(e.what()).find("bad.toml:4"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("no_flux"), std::string::npos) << e.what();
   }
+  EXPECT_FALSE(r.flow_rebuild_edges);
+  EXPECT_TRUE(
+      derive_settings(load_scene_text("[fluid]\nviscosity = 0.1\ncoupling = true\nrebuild = \"edges\"\n", "e.toml"))
+          .flow_rebuild_edges);
+  try {
+    derive_settings(load_scene_text("[fluid]\nviscosity = 0.1\ncoupling = true\nrebuild = \"always\"\n", "bad.toml"));
+    ADD_FAILURE() << "no error";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.toml:4"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("edges"), std::string::npos) << e.what();
+  }
+}
+
+// fluid.rebuild = "edges": the network is kept across pair-list rebuilds until a pore edge changed by twice
+// the rebuild displacement, and a restart between two network builds (it rebuilds the kept network from
+// the saved build inputs, then tests the same criterion) continues bit for bit.
+TEST(PoreFlowCoupling, KeptNetworkRebuildsLessAndRestartsExactly) {
+  const char* text =
+      "[particles]\ncount = 300\nseed = 11\n[shear]\ninertial_number = 0.14\n"
+      "[fluid]\nviscous_number = 0.2\ncoupling = true\nalpha = 100.0\nrebuild = \"edges\"\n"
+      "[lubrication]\npairs = \"triangulation\"\nrebuild_displacement = 0.1\n"
+      "[run]\nobserve_interval = 100\nsnapshot_interval = 300\n[output]\nprogress = false\n";
+  auto scene = [&](const char* steps) {
+    Scene s = load_scene_text(text, "kept.toml");
+    s.set(steps);
+    return s;
+  };
+  const std::string base = scratch_dir("pfv_kept");
+  const World one = test::run(scene("run.steps=600"), base + "_1", 1);
+  EXPECT_GE(one.fluid.builds, 3);                     // the network did rebuild, on its own criterion
+  EXPECT_LT(one.fluid.builds, one.neighbour_builds);  // and the pair list also alone
+  test::run(scene("run.steps=300"), base + "_first", 1);
+  Scene cont = load_scene_text(read_scene_toml(base + "_first/run.h5"), "stored");
+  cont.set("run.steps=600");
+  const World resumed = test::run(cont, base + "_second", 1, base + "_first/run.h5");
+  EXPECT_EQ(resumed.step, one.step);
+  EXPECT_TRUE(test::same_bits(one.p.pos, resumed.p.pos));
+  EXPECT_TRUE(test::same_bits(one.p.vel, resumed.p.vel));
+  EXPECT_TRUE(test::same_bits(one.fluid.force, resumed.fluid.force));
+  EXPECT_TRUE(test::same_bits(one.fluid.pressure, resumed.fluid.pressure));
 }

@@ -201,3 +201,30 @@ TEST(PoreFlow, FluidVirialIndependentOfOrigin) {
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j) EXPECT_NEAR(wa.m[i][j], wb.m[i][j], 1e-8 * scale) << i << j;
 }
+
+// The kept network's staleness measure (fluid.rebuild = "edges"): a rigid translation of every sphere
+// (periodic wrap included) changes no pore edge; moving one sphere by d changes its edges by exactly d;
+// an affine simple shear of strain g changes an edge by g |dy|, at most g times the largest edge span in y.
+TEST(PoreFlow, EdgeChangeMeasuresTheMeshDistortion) {
+  const Packing p = densus::testing::random_packing(300, 0.6, 4);
+  PoreFlow f = flow(p, FlowParams{});
+  std::vector<Vec3> q = p.pos;
+  for (Vec3& x : q) x = x + Vec3{0.37 * p.box.Lx, 0, -0.21 * p.box.Lz};  // crosses the periodic faces
+  EXPECT_LT(f.edge_change(q), 1e-12 * p.box.Lx);
+  q = p.pos;
+  const double d = 1e-3;
+  q[17] = q[17] + Vec3{0.6 * d, -0.8 * d, 0};
+  EXPECT_NEAR(f.edge_change(q), d, 1e-12);
+  const double g = 1e-3, ymid = 0.5 * (p.y_bottom + p.y_top);
+  double span = 0;  // largest |dy| between two spheres of one pore
+  const PoreNetwork& net = f.network();
+  for (std::size_t r = 0; r < net.size(); ++r)
+    for (std::size_t a = 0; a < 4; ++a)
+      for (std::size_t b = a + 1; b < 4; ++b)
+        if (net.plate[r][a] < 0 && net.plate[r][b] < 0)
+          span = std::max(span, std::abs(f.mesh().vertex_pos[std::size_t(net.vertex[r][a])].y -
+                                         f.mesh().vertex_pos[std::size_t(net.vertex[r][b])].y));
+  q = p.pos;
+  for (Vec3& x : q) x.x += g * (x.y - ymid);
+  EXPECT_NEAR(f.edge_change(q), g * span, 1e-12);
+}

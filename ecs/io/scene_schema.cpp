@@ -110,6 +110,10 @@ const std::vector<KeySpec>& scene_schema() {
        "throat conductances below this fraction of the median are raised to it (YADE: 1e-4, unstable here); nearly "
        "closed pores "
        "stiffen the explicit coupling (see max_dt_D_fluid)"},
+      {"fluid.rebuild", K::string, "\"displacement\"", 0, 0, "",
+       "when the pore network is rebuilt: \"displacement\" (with every pair-list rebuild: a sphere moved "
+       "min(skin/2, lubrication.rebuild_displacement)) or \"edges\" (a pore edge changed by 2 "
+       "lubrication.rebuild_displacement since the build; the pair list is rebuilt alone meanwhile)"},
       {"fluid.gradient_x", K::real, "0", -inf, inf, "Pa/m", "macroscopic pressure gradient along the periodic x"},
       {"fluid.gradient_z", K::real, "0", -inf, inf, "Pa/m", "macroscopic pressure gradient along the periodic z"},
       {"lubrication.normal", K::boolean, "true", 0, 0, "",

@@ -27,12 +27,7 @@ extern const System pore_flow{
       World& w = c.world;
       if (w.phase == Phase::prepare) return;
       Fluid& f = w.fluid;
-      if (!f.flow) {  // a restart: rebuild the network it saved (same inputs, same mesh and factor)
-        if (f.build_pos.size() == w.p.size())
-          rebuild_pore_flow(c.settings, w, &f.build_pos, f.build_y);
-        else
-          rebuild_pore_flow(c.settings, w);
-      }
+      restore_pore_flow(c.settings, w);  // a restart: rebuild the network it saved (same inputs, same mesh and factor)
       auto t0 = std::chrono::steady_clock::now();
       const Vec3 plate_vel[2] = {w.plates[0].vel, w.plates[1].vel};
       f.flow->solve(w.p.pos, w.p.vel, w.plates[0].y, w.plates[1].y, plate_vel);
