@@ -6,7 +6,8 @@
 # YADE=0 skips the peer. LUB=1 (default) also runs the full model on both sides: densus's shear_pfv.toml
 # as it is and YADE's FlowEngine with Law2_ScGeom_ImplicitLubricationPhys (bench/peers/yade_flow.py lub),
 # next to the contacts + flow pair (densus with the four lubrication terms off, YADE's Cundall-Strack law).
-# DENSUS_SET="key=value ..." adds --set options to every densus run (e.g. a rebuild criterion).
+# DENSUS_SET="key=value ..." adds --set options to every densus run (e.g. a rebuild criterion); OLD=1 also
+# runs the full model under the default network rebuild (fluid.rebuild = "displacement", 0.2 radii).
 set -eu
 pack=${1:?usage: pfv_cost.sh PACK.h5 [REPS] [STEPS]}
 reps=${2:-3}
@@ -36,12 +37,13 @@ PY
 }
 for r in $(seq "$reps"); do
   k=0
-  for variant in "$main:full" "$main:nolub" ${DENSUS_BASE:+$DENSUS_BASE:full}; do
+  for variant in "$main:full" ${OLD:+$main:fullold} "$main:nolub" ${DENSUS_BASE:+$DENSUS_BASE:full}; do
     bin=${variant%:*}
     model=${variant##*:}
     [ "$model" = full ] && [ "${LUB:-1}" = 0 ] && [ "$bin" = "$main" ] && continue
     opts=$extra
     [ "$model" = nolub ] && opts="$opts $nolub"
+    [ "$model" = fullold ] && opts="$opts --set fluid.rebuild=displacement --set lubrication.rebuild_displacement=0.2"
     k=$((k + 1))
     # CPU seconds (user + system) of the run less those of a 1-step run (setup and the first build): the
     # CPU per step, which the other jobs on a shared machine do not inflate as they do the wall times.
