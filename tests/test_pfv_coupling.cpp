@@ -54,6 +54,17 @@ std::unique_ptr<Simulation> lattice(const std::string& velocity, double viscosit
   return sim;
 }
 
+// A scene whose 4th line has a bad value: the error names the file and line and the accepted word.
+void expect_scene_error(const char* toml, const char* word) {
+  try {
+    derive_settings(load_scene_text(toml, "bad.toml"));
+    ADD_FAILURE() << "no error";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.toml:4"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(word), std::string::npos) << e.what();
+  }
+}
+
 double max_abs_pressure(const World& w) {
   double m = 0;
   for (double p : w.fluid.pressure) m = std::max(m, std::abs(p));
@@ -183,24 +194,12 @@ TEST(PoreFlowCoupling, SceneKeysAndErrors) {
   const Settings dry = derive_settings(load_scene_text("[fluid]\ncoupling = true\n", "dry.toml"));
   EXPECT_FALSE(dry.fluid_coupling);
   EXPECT_FALSE(dry.warnings.empty());
-  try {
-    derive_settings(load_scene_text("[fluid]\nviscosity = 0.1\ncoupling = true\nbottom = \"open\"\n", "bad.toml"));
-    ADD_FAILURE() << "no error";
-  } catch (const SceneError& e) {
-    EXPECT_NE(std::string(e.what()).find("bad.toml:4"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("no_flux"), std::string::npos) << e.what();
-  }
+  expect_scene_error("[fluid]\nviscosity = 0.1\ncoupling = true\nbottom = \"open\"\n", "no_flux");
   EXPECT_FALSE(r.flow_rebuild_edges);
   EXPECT_TRUE(
       derive_settings(load_scene_text("[fluid]\nviscosity = 0.1\ncoupling = true\nrebuild = \"edges\"\n", "e.toml"))
           .flow_rebuild_edges);
-  try {
-    derive_settings(load_scene_text("[fluid]\nviscosity = 0.1\ncoupling = true\nrebuild = \"always\"\n", "bad.toml"));
-    ADD_FAILURE() << "no error";
-  } catch (const SceneError& e) {
-    EXPECT_NE(std::string(e.what()).find("bad.toml:4"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("edges"), std::string::npos) << e.what();
-  }
+  expect_scene_error("[fluid]\nviscosity = 0.1\ncoupling = true\nrebuild = \"always\"\n", "edges");
 }
 
 // fluid.rebuild = "edges": the network is kept across pair-list rebuilds until a pore edge changed by twice
