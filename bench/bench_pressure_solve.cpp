@@ -264,6 +264,7 @@ void topology(int n) {
       Vec3 u{g(rng), g(rng), g(rng)};
       x += u * (d * rmean / std::sqrt(norm2(u)));
     }
+    const double change = f0.edge_change(q), t_change = time_median(101, [&] { f0.edge_change(q); });
     PoreFlow f;
     f.rebuild(p.box, q, p.radius, p.y_bottom, p.y_top, FlowParams{});
     const auto k1 = cell_keys(f.mesh());
@@ -271,9 +272,9 @@ void topology(int n) {
     std::set_intersection(k0.begin(), k0.end(), k1.begin(), k1.end(), std::back_inserter(common));
     std::printf(
         "N = %d, displacement %.3f mean radii: %zu of %zu real cells kept (%.1f %%), %zu new cells, "
-        "same triangulation: %s\n",
+        "same triangulation: %s; largest edge change %.2f mean radii (PoreFlow::edge_change: %.3f ms)\n",
         n, d, common.size(), k0.size(), 100.0 * double(common.size()) / double(k0.size()), k1.size() - common.size(),
-        common.size() == k0.size() && k1.size() == k0.size() ? "yes" : "no");
+        common.size() == k0.size() && k1.size() == k0.size() ? "yes" : "no", change / rmean, 1e3 * t_change);
   }
 }
 }  // namespace

@@ -93,6 +93,16 @@ void PoreFlow::rebuild(const Box& box, std::span<const Vec3> pos, std::span<cons
   vertex_positions(m, pos, xv_);
   wall_[0] = y_bottom;
   wall_[1] = y_top;
+  // The pores' edges between two spheres, each once (about 6 000 against 36 000 pore slots at N = 1000).
+  sphere_edges_.clear();
+  for (std::size_t r = 0; r < np; ++r)
+    for (std::size_t a = 0; a < 4; ++a)
+      for (std::size_t b = a + 1; b < 4; ++b)
+        if (net_.plate[r][a] < 0 && net_.plate[r][b] < 0)
+          sphere_edges_.push_back(
+              {std::min(net_.vertex[r][a], net_.vertex[r][b]), std::max(net_.vertex[r][a], net_.vertex[r][b])});
+  std::sort(sphere_edges_.begin(), sphere_edges_.end());
+  sphere_edges_.erase(std::unique(sphere_edges_.begin(), sphere_edges_.end()), sphere_edges_.end());
 }
 
 void PoreFlow::solve(std::span<const Vec3> pos, std::span<const Vec3> vel, double y_bottom, double y_top,
@@ -111,20 +121,12 @@ void PoreFlow::solve(std::span<const Vec3> pos, std::span<const Vec3> vel, doubl
 
 double PoreFlow::edge_change(std::span<const Vec3> pos) {
   const TriMesh& m = tri_.mesh();
-  if (net_.size() == 0) return 0;
+  if (sphere_edges_.empty()) return 0;
   vertex_positions(m, pos, xv_check_);
   double worst = 0;
-  for (std::size_t r = 0; r < net_.size(); ++r) {
-    const auto& v = net_.vertex[r];
-    const auto& pl = net_.plate[r];
-    for (std::size_t a = 0; a < 4; ++a) {
-      if (pl[a] >= 0) continue;
-      for (std::size_t b = a + 1; b < 4; ++b) {
-        if (pl[b] >= 0) continue;
-        const auto va = std::size_t(v[a]), vb = std::size_t(v[b]);
-        worst = std::max(worst, norm2((xv_check_[vb] - xv_check_[va]) - (m.vertex_pos[vb] - m.vertex_pos[va])));
-      }
-    }
+  for (const auto& e : sphere_edges_) {
+    const auto va = std::size_t(e[0]), vb = std::size_t(e[1]);
+    worst = std::max(worst, norm2((xv_check_[vb] - xv_check_[va]) - (m.vertex_pos[vb] - m.vertex_pos[va])));
   }
   return std::sqrt(worst);
 }

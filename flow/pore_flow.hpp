@@ -13,6 +13,7 @@
 // - restart: save build_positions(), build_y_bottom(), build_y_top() and rebuild from them on restart
 //   (the flow is incompressible: the pressures are recomputed by the next solve).
 #pragma once
+#include <array>
 #include <span>
 #include <vector>
 
@@ -98,6 +99,7 @@ class PoreFlow {
   std::vector<double> b_static_;  // right-hand side from imposed pressures and the gradient
   std::vector<double> p_, volume_, rate_, b_, x_;
   std::vector<Vec3> xv_, xv_check_, build_pos_;
+  std::vector<std::array<int32_t, 2>> sphere_edges_;  // the pores' sphere-sphere edges, each once (edge_change)
   double wall_[2] = {0, 0};
 };
 
