@@ -49,7 +49,7 @@ struct LubricationParams {
   // theta-method solve; false, the explicit update with the limiting factor phi above.
   bool implicit = true;
   double theta = 0.5;        // 0.5 midpoint (second order), 1 backward Euler
-  double tolerance = 1e-6;   // conjugate gradient: relative residual in the preconditioner's norm
+  double tolerance = 1e-3;   // conjugate gradient: relative residual in the preconditioner's norm (scene default)
   int max_iterations = 500;  // beyond it the step fails with a diagnostic
 };
 
@@ -89,8 +89,10 @@ inline Vec3 image_velocity(const LubPairSpans& p, std::size_t q, const Vec3& vj)
 struct PairViscous {
   Vec3 f_normal, f_shear, torque_i, torque_j;
 };
-inline PairViscous viscous_pair(const LubricationParams& par, const double* c, double scale, bool normal, const Vec3& n,
-                                double li, double lj, const Vec3& vi, const Vec3& wi, const Vec3& vj, const Vec3& wj) {
+// Always inlined: it is the inner loop of every conjugate-gradient product (a call cost about a third of it).
+[[gnu::always_inline]] inline PairViscous viscous_pair(const LubricationParams& par, const double* c, double scale,
+                                                       bool normal, const Vec3& n, double li, double lj, const Vec3& vi,
+                                                       const Vec3& wi, const Vec3& vj, const Vec3& wj) {
   PairViscous r;
   const Vec3 dv = vj - vi;
   if (normal) r.f_normal = n * (c[0] * scale * dot(dv, n));

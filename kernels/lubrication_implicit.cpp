@@ -57,40 +57,57 @@ struct Solver {
     return c[1] != 0 || c[2] != 0 || c[3] != 0 || (normal_inst && c[0] != 0);
   }
 
-  // The pairs' normals and levers of this step, computed once for all the products.
+  // The pairs' normals and levers of this step, computed once for all the products, and the viscous pairs
+  // packed in pair order (a fixed order: the products write per pair, so the packing changes no bits). The
+  // product's pair outputs of the other pairs are zeroed here once, not in every product.
   void geometry() {
-    w.pair_n.resize(p.i.size());
-    w.pair_l.resize(2 * p.i.size());
-    parallel_for_each(p.i.size(), pair_grain_for(p.i.size()), [&](std::size_t q) {
+    const std::size_t m = p.i.size();
+    w.pair_n.resize(m);
+    w.pair_l.resize(2 * m);
+    parallel_for_each(m, pair_grain_for(m), [&](std::size_t q) {
       const double ra = in.radius[p.i[q]], rb = in.radius[p.j[q]], h = p.gap[q];
       w.pair_n[q] = p.branch[q] / (h + ra + rb);
       w.pair_l[2 * q] = ra + 0.5 * h;
       w.pair_l[2 * q + 1] = rb + 0.5 * h;
+      if (!viscous(q)) {
+        w.pair_f[q] = w.pair_ti[q] = w.pair_tj[q] = {};
+        if (!(par.normal && par.viscoelastic)) p.f_normal[q] = {};
+        p.f_shear[q] = p.torque_i[q] = p.torque_j[q] = {};
+      }
     });
+    w.active.clear();
+    w.active.reserve(m);  // no allocation in the step loop once sized (tests/test_step_alloc.cpp)
+    for (std::size_t q = 0; q < m; ++q) {
+      if (!viscous(q)) continue;
+      const double* c = &p.coef[4 * q];
+      w.active.push_back({uint32_t(q), p.i[q], p.j[q], w.pair_l[2 * q], w.pair_l[2 * q + 1], w.pair_n[q],
+                          {normal_inst ? c[0] : 0.0, c[1], c[2], c[3]}});
+    }
   }
 
-  // Pair q's instantaneous viscous forces at velocities (xv, xw).
-  // With `velocities` (xv are velocities, not increments) j's Lees-Edwards image jump is added: the drag
-  // is affine in the velocities, linear in their increments.
-  PairViscous pair(std::size_t q, std::span<const Vec3> xv, std::span<const Vec3> xw, bool velocities) const {
-    const uint32_t a = p.i[q], b = p.j[q];
-    return viscous_pair(par, &p.coef[4 * q], 1.0, normal_inst, w.pair_n[q], w.pair_l[2 * q], w.pair_l[2 * q + 1], xv[a],
-                        xw[a], velocities ? image_velocity(p, q, xv[b]) : xv[b], xw[b]);
+  // The applied forces of pair q (f_shear holds the normal part too until forces() splits it) += c times
+  // its last product.
+  void accumulate(std::size_t q, double c) const {
+    p.f_shear[q] += w.pair_f[q] * c;
+    p.torque_i[q] += w.pair_ti[q] * c;
+    p.torque_j[q] += w.pair_tj[q] * c;
   }
 
   // out = ms M x + rs R x on free spheres (0 on glued ones), R x gathered in the CSR order; A x with
-  // ms = 1, rs = theta dt.
+  // ms = 1, rs = theta dt. With `velocities` (x are velocities, not increments) j's Lees-Edwards image jump
+  // is added: the drag is affine in the velocities, linear in their increments. carry != 0: before a pair's
+  // product is overwritten, carry times it is added to the pair's applied forces (see forces()).
   void apply(std::span<const Vec3> xv, std::span<const Vec3> xw, std::span<Vec3> ov, std::span<Vec3> ow, double ms,
-             double rs, bool velocities = false) {
-    parallel_for_each(p.i.size(), pair_grain_for(p.i.size()), [&](std::size_t q) {
-      if (!viscous(q)) {
-        w.pair_f[q] = w.pair_ti[q] = w.pair_tj[q] = {};
-        return;
-      }
-      const PairViscous v = pair(q, xv, xw, velocities);
-      w.pair_f[q] = v.f_normal + v.f_shear;
-      w.pair_ti[q] = v.torque_i;
-      w.pair_tj[q] = v.torque_j;
+             double rs, bool velocities = false, double carry = 0) {
+    const std::size_t na = w.active.size();
+    parallel_for_each(na, pair_grain_for(na), [&](std::size_t e) {
+      const LubSolverWork::Active& ap = w.active[e];
+      if (carry != 0) accumulate(ap.q, carry);
+      const PairViscous v = viscous_pair(par, ap.c, 1.0, normal_inst, ap.n, ap.li, ap.lj, xv[ap.a], xw[ap.a],
+                                         velocities ? image_velocity(p, ap.q, xv[ap.b]) : xv[ap.b], xw[ap.b]);
+      w.pair_f[ap.q] = v.f_normal + v.f_shear;
+      w.pair_ti[ap.q] = v.torque_i;
+      w.pair_tj[ap.q] = v.torque_j;
     });
     parallel_for_each(n, particle_grain_for(n), [&](std::size_t k) {
       if (!free(k)) {
@@ -185,6 +202,13 @@ struct Solver {
       w.z_w[k] = in.omega[k] + w.x_w[k] * par.theta;
     });
     apply(w.z_v, w.z_w, w.q_v, w.q_w, 0, 1, true);  // R (u- + theta x0)
+    const std::size_t na = w.active.size();
+    parallel_for_each(na, pair_grain_for(na), [&](std::size_t e) {  // the applied forces start at f(u- + theta x0)
+      const uint32_t q = w.active[e].q;
+      p.f_shear[q] = w.pair_f[q];
+      p.torque_i[q] = w.pair_ti[q];
+      p.torque_j[q] = w.pair_tj[q];
+    });
     parallel_for_each(n, particle_grain_for(n), [&](std::size_t k) {
       if (!free(k)) {
         w.b_v[k] = w.b_w[k] = w.r_v[k] = w.r_w[k] = {};
@@ -210,6 +234,7 @@ struct Solver {
     w.p_v = w.z_v;
     w.p_w = w.z_w;
     int it = 0;
+    double alpha = 0;
     while (rz > stop) {
       if (it == par.max_iterations) {
         std::ostringstream e;
@@ -218,8 +243,9 @@ struct Solver {
           << "); raise lubrication.max_iterations or lower the time step";
         throw std::runtime_error(e.str());
       }
-      apply(w.p_v, w.p_w, w.q_v, w.q_w, 1, s);
-      const double alpha = rz / dot(w.p_v, w.p_w, w.q_v, w.q_w);
+      // the last direction's forces, theta alpha f(p), carried into the applied forces before it is replaced
+      apply(w.p_v, w.p_w, w.q_v, w.q_w, 1, s, false, par.theta * alpha);
+      alpha = rz / dot(w.p_v, w.p_w, w.q_v, w.q_w);
       parallel_for_each(n, particle_grain_for(n), [&](std::size_t k) {
         w.x_v[k] += w.p_v[k] * alpha;
         w.x_w[k] += w.p_w[k] * alpha;
@@ -236,33 +262,35 @@ struct Solver {
       });
       ++it;
     }
+    if (it > 0)
+      parallel_for_each(na, pair_grain_for(na), [&](std::size_t e) { accumulate(w.active[e].q, par.theta * alpha); });
     w.last_iterations = it;
     w.last_residual = std::sqrt(rz / bz);
     w.iterations += it;
   }
 
-  // The per-pair forces at u_bar = u- + theta Delta: the ones applied and summed in the stress.
+  // The per-pair forces at u_bar = u- + theta Delta: the ones applied and summed in the stress. The drag is
+  // linear, so they were summed during the solve, f(u- + theta x0) + theta sum_k alpha_k f(p_k), with no
+  // further pass over the pair law (equal to the law at u_bar to round-off: tests/test_lubrication_implicit.cpp);
+  // here the normal part is split off (f_shear is normal to n: v_t . n = 0) when it is in the solve.
   void forces() {
-    parallel_for_each(n, particle_grain_for(n), [&](std::size_t k) {  // u_bar into z
+    parallel_for_each(n, particle_grain_for(n), [&](std::size_t k) {  // u_bar into z (the power diagnostics)
       w.z_v[k] = in.vel[k] + w.x_v[k] * par.theta;
       w.z_w[k] = in.omega[k] + w.x_w[k] * par.theta;
     });
-    parallel_for_each(p.i.size(), pair_grain_for(p.i.size()), [&](std::size_t q) {
-      if (!viscous(q)) {
-        if (!(par.normal && par.viscoelastic)) p.f_normal[q] = {};
-        p.f_shear[q] = p.torque_i[q] = p.torque_j[q] = {};
+    if (par.normal && par.viscoelastic) return;  // f_normal is the Maxwell film's; f_shear holds the drag alone
+    const std::size_t na = w.active.size();
+    parallel_for_each(na, pair_grain_for(na), [&](std::size_t e) {
+      const LubSolverWork::Active& ap = w.active[e];
+      const uint32_t q = ap.q;
+      if (!normal_inst) {
+        p.f_normal[q] = {};
         return;
       }
-      const PairViscous v = pair(q, w.z_v, w.z_w, true);
-      if (normal_inst) {
-        p.f_normal[q] = v.f_normal;
-        p.fn_state[q] = -densus::dot(v.f_normal, w.pair_n[q]);
-      } else if (!par.normal) {
-        p.f_normal[q] = {};
-      }
-      p.f_shear[q] = v.f_shear;
-      p.torque_i[q] = v.torque_i;
-      p.torque_j[q] = v.torque_j;
+      const double fn = densus::dot(p.f_shear[q], ap.n);
+      p.f_normal[q] = ap.n * fn;
+      p.f_shear[q] -= p.f_normal[q];
+      p.fn_state[q] = -fn;
     });
   }
 };

@@ -15,6 +15,14 @@ struct LubSolverWork {
   std::vector<Vec3> pair_f, pair_ti, pair_tj;  // per-pair matrix-vector product
   std::vector<Vec3> pair_n;                    // per pair: n of this step
   std::vector<double> pair_l;                  // per pair: levers a_i + h/2, a_j + h/2
+  // The viscous pairs of this step packed once per step, in pair order: what every product reads.
+  struct Active {
+    uint32_t q, a, b;
+    double li, lj;
+    Vec3 n;
+    double c[4];  // nu_n (0 when the Maxwell element carries the normal film), nu_s, nu_r, nu_t
+  };
+  std::vector<Active> active;
   std::vector<double> partial;                 // per-block partial sums of a dot product
   int last_iterations = 0;
   double last_residual = 0;  // relative, in the preconditioner's norm
