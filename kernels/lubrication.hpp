@@ -49,7 +49,7 @@ struct LubricationParams {
   // theta-method solve; false, the explicit update with the limiting factor phi above.
   bool implicit = true;
   double theta = 0.5;        // 0.5 midpoint (second order), 1 backward Euler
-  double tolerance = 1e-3;   // conjugate gradient: relative residual in the preconditioner's norm (scene default)
+  double tolerance = 1e-2;   // conjugate gradient: velocity error M^-1 r relative to the step's x (kinetic-energy norm)
   int max_iterations = 500;  // beyond it the step fails with a diagnostic
 };
 

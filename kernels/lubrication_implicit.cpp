@@ -144,6 +144,23 @@ struct Solver {
     return s;
   }
 
+  // Kinetic-energy norms: |a|^2 = sum m |a_v|^2 + I |a_w|^2 of a velocity change, or (inverse) sum |a_v|^2 / m +
+  // |a_w|^2 / I of an impulse, the norm of the velocity change M^-1 a it makes.
+  double energy_norm2(std::span<const Vec3> av, std::span<const Vec3> aw, bool inverse) {
+    const std::size_t blocks = (n + dot_block - 1) / dot_block;
+    w.partial.assign(blocks, 0.0);
+    parallel_for_each(blocks, 1, [&](std::size_t b) {
+      double s = 0;
+      for (std::size_t k = b * dot_block; k < std::min(n, (b + 1) * dot_block); ++k)
+        s += inverse ? norm2(av[k]) / in.mass[k] + norm2(aw[k]) / in.inertia[k]
+                     : norm2(av[k]) * in.mass[k] + norm2(aw[k]) * in.inertia[k];
+      w.partial[b] = s;
+    });
+    double s = 0;
+    for (double v : w.partial) s += v;
+    return s;
+  }
+
   // Inverse diagonal blocks of A: m I + theta dt sum (nu_s P + nu_n n n) and
   // I I + theta dt sum ((nu_s l^2 + nu_r) P + nu_t n n), P = I - n n.
   void blocks() {
@@ -220,26 +237,31 @@ struct Solver {
       w.r_w[k] = w.b_w[k] - w.x_w[k] * in.inertia[k];
     });
     blocks();
-    precondition(w.b_v, w.b_w, w.z_v, w.z_w);
-    double bz = dot(w.b_v, w.b_w, w.z_v, w.z_w);
+    // The stopping test: the integrator applies the forces, so the step's velocity change is x + M^-1 r, not x;
+    // the solve stops when that error is at most `tolerance` of x in the kinetic-energy norm,
+    // |M^-1 r|_M <= tol |x|_M. (In the preconditioner's norm, P ~ M (1 + theta dt S), a residual in the stiff
+    // modes is weighted down by 1/(1 + theta dt S) while the integrator applies it in full; against b, which
+    // holds dt R u-, the test loosens as the viscosity grows: both injected energy at eta = 1e4-1e6 Pa s with a
+    // loose tolerance, tests/test_lubrication_implicit.cpp.)
+    const double bm = energy_norm2(w.b_v, w.b_w, true);
     const double s = par.theta * dt;
     precondition(w.r_v, w.r_w, w.z_v, w.z_w);
     double rz = dot(w.r_v, w.r_w, w.z_v, w.z_w);
+    double rm = energy_norm2(w.r_v, w.r_w, true), xm = energy_norm2(w.x_v, w.x_w, false);
     ++w.solves;
     w.last_iterations = 0;
     w.last_residual = 0;
-    if (!(bz > 0)) bz = rz;  // b0 = 0: measure the residual against the warm start's
-    if (!(bz > 0)) return;   // x0 = 0 and nothing drives the free spheres: Delta = 0
-    const double stop = par.tolerance * par.tolerance * bz;
+    if (!(bm > 0) && !(xm > 0)) return;  // x0 = 0 and nothing drives the free spheres: Delta = 0
+    const double tol2 = par.tolerance * par.tolerance;
     w.p_v = w.z_v;
     w.p_w = w.z_w;
     int it = 0;
     double alpha = 0;
-    while (rz > stop) {
+    while (rm > tol2 * xm) {
       if (it == par.max_iterations) {
         std::ostringstream e;
         e << "lubrication: the implicit solve did not converge in " << it << " iterations (relative residual "
-          << std::sqrt(rz / bz) << ", tolerance " << par.tolerance
+          << std::sqrt(rm / xm) << ", tolerance " << par.tolerance
           << "); raise lubrication.max_iterations or lower the time step";
         throw std::runtime_error(e.str());
       }
@@ -256,6 +278,8 @@ struct Solver {
       const double rz_new = dot(w.r_v, w.r_w, w.z_v, w.z_w);
       const double beta = rz_new / rz;
       rz = rz_new;
+      rm = energy_norm2(w.r_v, w.r_w, true);
+      xm = energy_norm2(w.x_v, w.x_w, false);
       parallel_for_each(n, particle_grain_for(n), [&](std::size_t k) {
         w.p_v[k] = w.z_v[k] + w.p_v[k] * beta;
         w.p_w[k] = w.z_w[k] + w.p_w[k] * beta;
@@ -265,7 +289,7 @@ struct Solver {
     if (it > 0)
       parallel_for_each(na, pair_grain_for(na), [&](std::size_t e) { accumulate(w.active[e].q, par.theta * alpha); });
     w.last_iterations = it;
-    w.last_residual = std::sqrt(rz / bz);
+    w.last_residual = xm > 0 ? std::sqrt(rm / xm) : 0.0;
     w.iterations += it;
   }
 

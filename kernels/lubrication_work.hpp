@@ -25,7 +25,7 @@ struct LubSolverWork {
   std::vector<Active> active;
   std::vector<double> partial;                 // per-block partial sums of a dot product
   int last_iterations = 0;
-  double last_residual = 0;  // relative, in the preconditioner's norm
+  double last_residual = 0;  // relative: |M^-1 r| / |x| in the kinetic-energy norm
   int64_t solves = 0, iterations = 0;
   int64_t seen_solves = 0, seen_iterations = 0;
   // Mean iterations per solve since the last call (an observable).

@@ -150,3 +150,38 @@ TEST(LubricationImplicit, MomentumKeptRigidMotionFreeAndEnergyNeverGrows) {
     }
   }
 }
+
+TEST(LubricationImplicit, DefaultToleranceStaysWithTheConvergedSolve) {
+  // The scene default (tolerance 1e-2: about one iteration per step in the sweeps) against a converged solve
+  // (1e-10) on the same clusters over eight decades of viscosity: momentum is kept exactly whatever the
+  // residual (the applied forces are pair forces), and the kinetic energy stays within 2 tol E_0 of the
+  // converged one and never rises above (1 + tol) E_0. What makes this hold at eta = 1e4-1e6 Pa s is the
+  // stopping test on the velocity error the integrator applies (|M^-1 r|_M <= tol |x|_M): with the residual
+  // measured in the preconditioner's norm, as before, 1e-3 already gained energy there (x 10 at eta = 1e4 in
+  // 20 steps) and blew up at 1e6, the integrator applying the residual's stiff modes in full.
+  SplitMix64 g(23);
+  for (double eta : {1e-2, 1.0, 1e2, 1e4, 1e6}) {
+    const Cluster start = random_cluster(g, 8, 0.06, 0.015, 0.02, 0.1, 3);
+    Cluster loose = start, tight = start;
+    LubricationParams pl = implicit_params(eta, 1e-3);
+    pl.tolerance = LubricationParams{}.tolerance;
+    pl.viscoelastic = false;  // the whole drag in the solve
+    LubricationParams pt = pl;
+    pt.tolerance = 1e-10;
+    pt.max_iterations = 5000;
+    auto momentum = [](const Cluster& c) {
+      Vec3 P;
+      for (std::size_t k = 0; k < c.pos.size(); ++k) P += c.vel[k] * c.mass[k];
+      return P;
+    };
+    const Vec3 P0 = momentum(start);
+    const double e0 = kinetic(start), tol = pl.tolerance;
+    for (int s = 0; s < 20; ++s) {
+      loose.step(pl);
+      tight.step(pt);
+      ASSERT_LE(kinetic(loose), e0 * (1 + tol)) << "eta " << eta << " step " << s;
+      ASSERT_LT(std::abs(kinetic(loose) - kinetic(tight)), 2 * tol * e0) << "eta " << eta << " step " << s;
+    }
+    EXPECT_LT(norm(momentum(loose) - P0), 1e-12 * norm(P0) + 1e-15) << "eta " << eta;
+  }
+}

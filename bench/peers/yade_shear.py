@@ -54,10 +54,10 @@ O.dt = dt if dt else float(sys.argv[5])
 gammadot = 0.0548409 if not lub else 1.53555
 O.cell.velGrad = Matrix3(0, gammadot, 0, 0, 0, 0, 0, 0, 0)
 O.run(200, True)  # start-up: collider, first interactions
-t0 = time.perf_counter()
+t0, c0 = time.perf_counter(), time.process_time()
 O.run(steps, True)
-wall = time.perf_counter() - t0
+wall, cpu = time.perf_counter() - t0, time.process_time() - c0  # cpu: all of the process's threads
 n = len(O.bodies)
-print("yade: N=%d steps=%d threads=%d wall=%.3f s particle_steps_per_second=%.4g interactions=%d"
-      % (n, steps, O.numThreads, wall, n * steps / wall, len(O.interactions)))
+print("yade: N=%d steps=%d threads=%d wall=%.3f s cpu=%.3f s particle_steps_per_second=%.4g per_cpu_second=%.4g "
+      "interactions=%d" % (n, steps, O.numThreads, wall, cpu, n * steps / wall, n * steps / cpu, len(O.interactions)))
 sys.exit(0)

@@ -137,8 +137,8 @@ const std::vector<KeySpec>& scene_schema() {
        "instantaneous viscous terms: \"implicit\" (particle-level theta-method solve, no viscous dt limit) or "
        "\"explicit\" (limiting factor, dt <= step_factor / D_lub)"},
       {"lubrication.theta", K::real, "0.5", 0.5, 1, "", "implicit: 0.5 midpoint (second order), 1 backward Euler"},
-      {"lubrication.tolerance", K::real, "1e-3", 1e-14, 0.1, "",
-       "implicit: conjugate-gradient relative residual (preconditioner norm)"},
+      {"lubrication.tolerance", K::real, "1e-2", 1e-14, 0.1, "",
+       "implicit: conjugate-gradient velocity error relative to the step's velocity change (kinetic-energy norm)"},
       {"lubrication.max_iterations", K::integer, "500", 1, 1000000, "",
        "implicit: a step whose solve needs more iterations stops the run"},
       {"output.pairs_interval", K::integer, "0", 0, big, "steps", "per-pair microstructure export (0: off)"},
