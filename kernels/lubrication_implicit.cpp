@@ -57,40 +57,57 @@ struct Solver {
     return c[1] != 0 || c[2] != 0 || c[3] != 0 || (normal_inst && c[0] != 0);
   }
 
-  // The pairs' normals and levers of this step, computed once for all the products.
+  // The pairs' normals and levers of this step, computed once for all the products, and the viscous pairs
+  // packed in pair order (a fixed order: the products write per pair, so the packing changes no bits). The
+  // product's pair outputs of the other pairs are zeroed here once, not in every product.
   void geometry() {
-    w.pair_n.resize(p.i.size());
-    w.pair_l.resize(2 * p.i.size());
-    parallel_for_each(p.i.size(), pair_grain_for(p.i.size()), [&](std::size_t q) {
+    const std::size_t m = p.i.size();
+    w.pair_n.resize(m);
+    w.pair_l.resize(2 * m);
+    parallel_for_each(m, pair_grain_for(m), [&](std::size_t q) {
       const double ra = in.radius[p.i[q]], rb = in.radius[p.j[q]], h = p.gap[q];
       w.pair_n[q] = p.branch[q] / (h + ra + rb);
       w.pair_l[2 * q] = ra + 0.5 * h;
       w.pair_l[2 * q + 1] = rb + 0.5 * h;
+      if (!viscous(q)) {
+        w.pair_f[q] = w.pair_ti[q] = w.pair_tj[q] = {};
+        if (!(par.normal && par.viscoelastic)) p.f_normal[q] = {};
+        p.f_shear[q] = p.torque_i[q] = p.torque_j[q] = {};
+      }
     });
+    w.active.clear();
+    w.active.reserve(m);  // no allocation in the step loop once sized (tests/test_step_alloc.cpp)
+    for (std::size_t q = 0; q < m; ++q) {
+      if (!viscous(q)) continue;
+      const double* c = &p.coef[4 * q];
+      w.active.push_back({uint32_t(q), p.i[q], p.j[q], w.pair_l[2 * q], w.pair_l[2 * q + 1], w.pair_n[q],
+                          {normal_inst ? c[0] : 0.0, c[1], c[2], c[3]}});
+    }
   }
 
-  // Pair q's instantaneous viscous forces at velocities (xv, xw).
-  // With `velocities` (xv are velocities, not increments) j's Lees-Edwards image jump is added: the drag
-  // is affine in the velocities, linear in their increments.
-  PairViscous pair(std::size_t q, std::span<const Vec3> xv, std::span<const Vec3> xw, bool velocities) const {
-    const uint32_t a = p.i[q], b = p.j[q];
-    return viscous_pair(par, &p.coef[4 * q], 1.0, normal_inst, w.pair_n[q], w.pair_l[2 * q], w.pair_l[2 * q + 1], xv[a],
-                        xw[a], velocities ? image_velocity(p, q, xv[b]) : xv[b], xw[b]);
+  // The applied forces of pair q (f_shear holds the normal part too until forces() splits it) += c times
+  // its last product.
+  void accumulate(std::size_t q, double c) const {
+    p.f_shear[q] += w.pair_f[q] * c;
+    p.torque_i[q] += w.pair_ti[q] * c;
+    p.torque_j[q] += w.pair_tj[q] * c;
   }
 
   // out = ms M x + rs R x on free spheres (0 on glued ones), R x gathered in the CSR order; A x with
-  // ms = 1, rs = theta dt.
+  // ms = 1, rs = theta dt. With `velocities` (x are velocities, not increments) j's Lees-Edwards image jump
+  // is added: the drag is affine in the velocities, linear in their increments. carry != 0: before a pair's
+  // product is overwritten, carry times it is added to the pair's applied forces (see forces()).
   void apply(std::span<const Vec3> xv, std::span<const Vec3> xw, std::span<Vec3> ov, std::span<Vec3> ow, double ms,
-             double rs, bool velocities = false) {
-    parallel_for_each(p.i.size(), pair_grain_for(p.i.size()), [&](std::size_t q) {
-      if (!viscous(q)) {
-        w.pair_f[q] = w.pair_ti[q] = w.pair_tj[q] = {};
-        return;
-      }
-      const PairViscous v = pair(q, xv, xw, velocities);
-      w.pair_f[q] = v.f_normal + v.f_shear;
-      w.pair_ti[q] = v.torque_i;
-      w.pair_tj[q] = v.torque_j;
+             double rs, bool velocities = false, double carry = 0) {
+    const std::size_t na = w.active.size();
+    parallel_for_each(na, pair_grain_for(na), [&](std::size_t e) {
+      const LubSolverWork::Active& ap = w.active[e];
+      if (carry != 0) accumulate(ap.q, carry);
+      const PairViscous v = viscous_pair(par, ap.c, 1.0, normal_inst, ap.n, ap.li, ap.lj, xv[ap.a], xw[ap.a],
+                                         velocities ? image_velocity(p, ap.q, xv[ap.b]) : xv[ap.b], xw[ap.b]);
+      w.pair_f[ap.q] = v.f_normal + v.f_shear;
+      w.pair_ti[ap.q] = v.torque_i;
+      w.pair_tj[ap.q] = v.torque_j;
     });
     parallel_for_each(n, particle_grain_for(n), [&](std::size_t k) {
       if (!free(k)) {
@@ -120,6 +137,23 @@ struct Solver {
       double s = 0;
       for (std::size_t k = b * dot_block; k < std::min(n, (b + 1) * dot_block); ++k)
         s += densus::dot(av[k], bv[k]) + densus::dot(aw[k], bw[k]);
+      w.partial[b] = s;
+    });
+    double s = 0;
+    for (double v : w.partial) s += v;
+    return s;
+  }
+
+  // Kinetic-energy norms: |a|^2 = sum m |a_v|^2 + I |a_w|^2 of a velocity change, or (inverse) sum |a_v|^2 / m +
+  // |a_w|^2 / I of an impulse, the norm of the velocity change M^-1 a it makes.
+  double energy_norm2(std::span<const Vec3> av, std::span<const Vec3> aw, bool inverse) {
+    const std::size_t blocks = (n + dot_block - 1) / dot_block;
+    w.partial.assign(blocks, 0.0);
+    parallel_for_each(blocks, 1, [&](std::size_t b) {
+      double s = 0;
+      for (std::size_t k = b * dot_block; k < std::min(n, (b + 1) * dot_block); ++k)
+        s += inverse ? norm2(av[k]) / in.mass[k] + norm2(aw[k]) / in.inertia[k]
+                     : norm2(av[k]) * in.mass[k] + norm2(aw[k]) * in.inertia[k];
       w.partial[b] = s;
     });
     double s = 0;
@@ -185,6 +219,13 @@ struct Solver {
       w.z_w[k] = in.omega[k] + w.x_w[k] * par.theta;
     });
     apply(w.z_v, w.z_w, w.q_v, w.q_w, 0, 1, true);  // R (u- + theta x0)
+    const std::size_t na = w.active.size();
+    parallel_for_each(na, pair_grain_for(na), [&](std::size_t e) {  // the applied forces start at f(u- + theta x0)
+      const uint32_t q = w.active[e].q;
+      p.f_shear[q] = w.pair_f[q];
+      p.torque_i[q] = w.pair_ti[q];
+      p.torque_j[q] = w.pair_tj[q];
+    });
     parallel_for_each(n, particle_grain_for(n), [&](std::size_t k) {
       if (!free(k)) {
         w.b_v[k] = w.b_w[k] = w.r_v[k] = w.r_w[k] = {};
@@ -196,30 +237,37 @@ struct Solver {
       w.r_w[k] = w.b_w[k] - w.x_w[k] * in.inertia[k];
     });
     blocks();
-    precondition(w.b_v, w.b_w, w.z_v, w.z_w);
-    double bz = dot(w.b_v, w.b_w, w.z_v, w.z_w);
+    // The stopping test: the integrator applies the forces, so the step's velocity change is x + M^-1 r, not x;
+    // the solve stops when that error is at most `tolerance` of x in the kinetic-energy norm,
+    // |M^-1 r|_M <= tol |x|_M. (In the preconditioner's norm, P ~ M (1 + theta dt S), a residual in the stiff
+    // modes is weighted down by 1/(1 + theta dt S) while the integrator applies it in full; against b, which
+    // holds dt R u-, the test loosens as the viscosity grows: both injected energy at eta = 1e4-1e6 Pa s with a
+    // loose tolerance, tests/test_lubrication_implicit.cpp.)
+    const double bm = energy_norm2(w.b_v, w.b_w, true);
     const double s = par.theta * dt;
     precondition(w.r_v, w.r_w, w.z_v, w.z_w);
     double rz = dot(w.r_v, w.r_w, w.z_v, w.z_w);
+    double rm = energy_norm2(w.r_v, w.r_w, true), xm = energy_norm2(w.x_v, w.x_w, false);
     ++w.solves;
     w.last_iterations = 0;
     w.last_residual = 0;
-    if (!(bz > 0)) bz = rz;  // b0 = 0: measure the residual against the warm start's
-    if (!(bz > 0)) return;   // x0 = 0 and nothing drives the free spheres: Delta = 0
-    const double stop = par.tolerance * par.tolerance * bz;
+    if (!(bm > 0) && !(xm > 0)) return;  // x0 = 0 and nothing drives the free spheres: Delta = 0
+    const double tol2 = par.tolerance * par.tolerance;
     w.p_v = w.z_v;
     w.p_w = w.z_w;
     int it = 0;
-    while (rz > stop) {
+    double alpha = 0;
+    while (rm > tol2 * xm) {
       if (it == par.max_iterations) {
         std::ostringstream e;
         e << "lubrication: the implicit solve did not converge in " << it << " iterations (relative residual "
-          << std::sqrt(rz / bz) << ", tolerance " << par.tolerance
+          << std::sqrt(rm / xm) << ", tolerance " << par.tolerance
           << "); raise lubrication.max_iterations or lower the time step";
         throw std::runtime_error(e.str());
       }
-      apply(w.p_v, w.p_w, w.q_v, w.q_w, 1, s);
-      const double alpha = rz / dot(w.p_v, w.p_w, w.q_v, w.q_w);
+      // the last direction's forces, theta alpha f(p), carried into the applied forces before it is replaced
+      apply(w.p_v, w.p_w, w.q_v, w.q_w, 1, s, false, par.theta * alpha);
+      alpha = rz / dot(w.p_v, w.p_w, w.q_v, w.q_w);
       parallel_for_each(n, particle_grain_for(n), [&](std::size_t k) {
         w.x_v[k] += w.p_v[k] * alpha;
         w.x_w[k] += w.p_w[k] * alpha;
@@ -230,39 +278,43 @@ struct Solver {
       const double rz_new = dot(w.r_v, w.r_w, w.z_v, w.z_w);
       const double beta = rz_new / rz;
       rz = rz_new;
+      rm = energy_norm2(w.r_v, w.r_w, true);
+      xm = energy_norm2(w.x_v, w.x_w, false);
       parallel_for_each(n, particle_grain_for(n), [&](std::size_t k) {
         w.p_v[k] = w.z_v[k] + w.p_v[k] * beta;
         w.p_w[k] = w.z_w[k] + w.p_w[k] * beta;
       });
       ++it;
     }
+    if (it > 0)
+      parallel_for_each(na, pair_grain_for(na), [&](std::size_t e) { accumulate(w.active[e].q, par.theta * alpha); });
     w.last_iterations = it;
-    w.last_residual = std::sqrt(rz / bz);
+    w.last_residual = xm > 0 ? std::sqrt(rm / xm) : 0.0;
     w.iterations += it;
   }
 
-  // The per-pair forces at u_bar = u- + theta Delta: the ones applied and summed in the stress.
+  // The per-pair forces at u_bar = u- + theta Delta: the ones applied and summed in the stress. The drag is
+  // linear, so they were summed during the solve, f(u- + theta x0) + theta sum_k alpha_k f(p_k), with no
+  // further pass over the pair law (equal to the law at u_bar to round-off: tests/test_lubrication_implicit.cpp);
+  // here the normal part is split off (f_shear is normal to n: v_t . n = 0) when it is in the solve.
   void forces() {
-    parallel_for_each(n, particle_grain_for(n), [&](std::size_t k) {  // u_bar into z
+    parallel_for_each(n, particle_grain_for(n), [&](std::size_t k) {  // u_bar into z (the power diagnostics)
       w.z_v[k] = in.vel[k] + w.x_v[k] * par.theta;
       w.z_w[k] = in.omega[k] + w.x_w[k] * par.theta;
     });
-    parallel_for_each(p.i.size(), pair_grain_for(p.i.size()), [&](std::size_t q) {
-      if (!viscous(q)) {
-        if (!(par.normal && par.viscoelastic)) p.f_normal[q] = {};
-        p.f_shear[q] = p.torque_i[q] = p.torque_j[q] = {};
+    if (par.normal && par.viscoelastic) return;  // f_normal is the Maxwell film's; f_shear holds the drag alone
+    const std::size_t na = w.active.size();
+    parallel_for_each(na, pair_grain_for(na), [&](std::size_t e) {
+      const LubSolverWork::Active& ap = w.active[e];
+      const uint32_t q = ap.q;
+      if (!normal_inst) {
+        p.f_normal[q] = {};
         return;
       }
-      const PairViscous v = pair(q, w.z_v, w.z_w, true);
-      if (normal_inst) {
-        p.f_normal[q] = v.f_normal;
-        p.fn_state[q] = -densus::dot(v.f_normal, w.pair_n[q]);
-      } else if (!par.normal) {
-        p.f_normal[q] = {};
-      }
-      p.f_shear[q] = v.f_shear;
-      p.torque_i[q] = v.torque_i;
-      p.torque_j[q] = v.torque_j;
+      const double fn = densus::dot(p.f_shear[q], ap.n);
+      p.f_normal[q] = ap.n * fn;
+      p.f_shear[q] -= p.f_normal[q];
+      p.fn_state[q] = -fn;
     });
   }
 };
