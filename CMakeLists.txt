@@ -120,6 +120,7 @@ if(DENSUS_TESTS)
     tests/test_neighbours.cpp
     tests/test_scene.cpp
     tests/test_guard_run.cpp
+    tests/test_guard_warn.cpp
     tests/test_energy_budget.cpp
     tests/test_io.cpp
     tests/test_determinism.cpp

@@ -62,6 +62,7 @@ Settings derive_settings(const Scene& s) {
   t.snapshot_interval = s.integer("run.snapshot_interval");
   t.threads = s.integer("run.threads");
   t.guard_overlap = s.real("run.guard_overlap");
+  t.warn_overlap = s.real("run.warn_overlap");
   // Set-up guard: a soft contact under a high stress compresses by ~ 4/kappa of a radius (kernels/guards.hpp).
   if (const GuardReport g = guard_stiffness_number(t.contact.kn_over_r, t.normal_stress); g.tripped())
     t.warnings.push_back(g.message());

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "ecs/io/particle_files.hpp"
@@ -65,20 +66,51 @@ void setup_particles(const Scene& s, Settings& set, World& w) {
   w.dt = w.phase == Phase::prepare && set.prepare ? set.dt_prepare : set.dt;
 }
 
-bool prepared(const Settings& set, const World& w) {
-  const double S = w.box.Lx * w.box.Lz;
-  const double Ty = w.plates[1].force.y / S;
-  if (std::abs(Ty - set.normal_stress) > set.prepare_tol * set.normal_stress) return false;
+namespace {
+// The confinement's rest test: the top plate's stress against its target and the mean force left on a sphere
+// against the mean contact force (a ratio; infinite without contacts).
+struct RestState {
+  double Ty = 0, unbalanced = 0;
+  long contacts = 0;
+};
+RestState rest_state(const World& w) {
+  RestState r;
+  r.Ty = w.plates[1].force.y / (w.box.Lx * w.box.Lz);
   double fsum = 0, csum = 0;
-  long nc = 0;
   for (const Vec3& f : w.p.force) fsum += norm(f);
   for (std::size_t q = 0; q < w.pairs.size(); ++q)
     if (w.pairs.contact[q]) {
       csum += norm(w.pairs.f_contact[q]);
-      ++nc;
+      ++r.contacts;
     }
-  if (nc == 0) return false;
-  return (fsum / double(w.p.size())) / (csum / double(nc)) < set.prepare_unbalanced;
+  r.unbalanced = r.contacts && csum > 0 ? (fsum / double(w.p.size())) / (csum / double(r.contacts)) : INFINITY;
+  return r;
+}
+bool stress_reached(const Settings& set, double Ty) {
+  return !(std::abs(Ty - set.normal_stress) > set.prepare_tol * set.normal_stress);
+}
+}  // namespace
+
+bool prepared(const Settings& set, const World& w) {
+  const double Ty = w.plates[1].force.y / (w.box.Lx * w.box.Lz);
+  if (!stress_reached(set, Ty)) return false;  // the cheap test first: the force sums only near the target
+  const RestState r = rest_state(w);
+  return r.contacts > 0 && r.unbalanced < set.prepare_unbalanced;
+}
+
+// Why the confinement is not at rest, in numbers (%.4g: a stress of 1e-7 Pa is not printed as 0).
+std::string not_at_rest(const Settings& set, const World& w) {
+  const RestState r = rest_state(w);
+  char b[640];
+  std::snprintf(b, sizeof b,
+                "the top plate's stress T_y = %.4g Pa against the target shear.normal_stress = %.4g Pa (%swithin "
+                "prepare.stress_tolerance = %.3g of it%s), unbalanced force ratio %.4g against prepare.unbalanced = "
+                "%.4g (%s, %ld contacts)",
+                r.Ty, set.normal_stress, stress_reached(set, r.Ty) ? "" : "not ", set.prepare_tol,
+                r.Ty == 0 ? "; 0: the plate touches no sphere at this step" : "", r.unbalanced,
+                set.prepare_unbalanced, r.unbalanced < set.prepare_unbalanced ? "at rest" : "not at rest",
+                r.contacts);
+  return b;
 }
 
 void begin_shear(const Settings& set, World& w) {
@@ -119,9 +151,8 @@ int64_t confine(const Settings& set, World& w, const std::function<void()>& step
     step();
     if (w.step % 100 == 0 && prepared(set, w)) return w.step;
     if (w.step >= set.prepare_max_steps)
-      throw RunError(
-          "preparation did not come to rest within prepare.max_steps = " + std::to_string(set.prepare_max_steps) +
-          " steps (T_y = " + std::to_string(w.plates[1].force.y / (w.box.Lx * w.box.Lz)) + " Pa)");
+      throw RunError("preparation did not come to rest within prepare.max_steps = " +
+                     std::to_string(set.prepare_max_steps) + " steps: " + not_at_rest(set, w));
     if (progress) progress();
   }
 }

@@ -14,6 +14,9 @@ namespace densus {
 void setup_particles(const Scene& scene, Settings& set, World& w);
 // At rest under the target stress: |T_y - sigma| < tol sigma and mean |F| / mean contact force < unbalanced.
 bool prepared(const Settings& set, const World& w);
+// Why the confinement is not at rest: T_y against its target and the unbalanced force ratio, in numbers
+// (the message of a preparation that hit prepare.max_steps).
+std::string not_at_rest(const Settings& set, const World& w);
 // Runs `step` until prepared (tested every 100 steps); a RunError past prepare.max_steps.
 // Returns the steps taken. `progress` (may be empty) is called after every step.
 int64_t confine(const Settings& set, World& w, const std::function<void()>& step,

@@ -127,6 +127,10 @@ void Simulation::run() {
       sched_ = Schedule::build(set_);
     }
     for (const auto& wmsg : set_.warnings) progress.say("warning: " + wmsg);
+    auto say_run_warnings = [&] {  // the guards' run-time warnings, each once (ecs/run_warnings.hpp)
+      for (RunHealth& h = w_.health; h.said < h.warnings.size(); ++h.said)
+        progress.say("warning: " + h.warnings[h.said].message);
+    };
     out_ = std::make_unique<RunFile>(opt_.out_dir + "/run.h5", scene_.to_toml(), set_.scene_name);
     const Observables& o = w_.obs;
     for (std::size_t r = 0; r < o.step.size(); ++r)
@@ -138,7 +142,11 @@ void Simulation::run() {
         progress.say("preparing: confining " + std::to_string(w_.p.size()) + " spheres under " +
                      std::to_string(set_.normal_stress) + " Pa");
         densus::confine(
-            set_, w_, [this] { step(); }, [&] { progress.prepare_tick(w_); });
+            set_, w_, [this] { step(); },
+            [&] {
+              progress.prepare_tick(w_);
+              say_run_warnings();
+            });
         progress.prepare_done(w_);
       }
       // Counters cover the shear phase, including the build begin_shear makes.
@@ -159,6 +167,7 @@ void Simulation::run() {
     while (!done()) {
       sched_.run_once(ctx);  // observation, pair export and snapshots are systems too
       progress.shear_tick(w_);
+      say_run_warnings();
     }
     progress.shear_done();
     if (stopping_rule(set_))
@@ -243,6 +252,7 @@ void Simulation::write_summary(const std::string& status, const std::string& err
   in.pairs = w_.pairs.size();
   in.flow_builds = w_.fluid.builds;
   in.flow_builds_from_strain = w_.fluid.builds_from_strain;
+  in.health = &w_.health;
   write_summary_json(opt_.out_dir + "/summary.json", in);
 }
 

@@ -10,6 +10,7 @@
 
 #include "ecs/pair_fields.hpp"
 #include "ecs/pair_rows.hpp"
+#include "ecs/run_warnings.hpp"
 #include "ecs/vec3.hpp"
 #include "kernels/lubrication_work.hpp"
 
@@ -250,6 +251,7 @@ struct World {
   Observables obs;
   EnergyBudget energy;
   PairRows pair_rows;  // the next /pairs frame, taken at the force instant (ecs/systems/pair_rows.cpp)
+  RunHealth health;    // run-time warnings and the largest overlap the guards saw (ecs/systems/guards.cpp)
 };
 
 }  // namespace densus

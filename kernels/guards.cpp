@@ -83,6 +83,8 @@ const char* guard_name(GuardKind k) {
       return "lubrication film doing positive work";
     case GuardKind::low_stiffness:
       return "low stiffness number";
+    case GuardKind::film_compression:
+      return "lubrication film compression";
   }
   return "?";
 }
@@ -118,6 +120,13 @@ std::string GuardReport::message() const {
     case GuardKind::low_stiffness:
       s << "stiffness number k_n/(a T_y) = " << value.x << " is below " << bound << ": overlaps reach about "
         << 4 / value.x << " of a radius; raise contact.stiffness_over_radius to at least " << bound * value.y << " Pa";
+      break;
+    case GuardKind::film_compression:
+      s << "the " << field << " lubrication film at the closest gap h = eps a under the imposed shear rate carries "
+        << value.y << " N, which compresses its spring (k_n, contact and Maxwell) by delta/a = " << value.x
+        << " > " << bound << ": the films, not T_y, set the contact stress scale; expect the overlap guard "
+        << "(run.guard_overlap); lower the viscosity or the rate, or raise contact.stiffness_over_radius to at least "
+        << value.z << " Pa";
       break;
     case GuardKind::ok:
       break;
@@ -246,6 +255,18 @@ GuardReport guard_stiffness_number(double stiffness_over_radius, double normal_s
   r.kind = GuardKind::low_stiffness;
   r.field = "stiffness number";
   r.value = {kappa, normal_stress, 0};
+  r.bound = bound;
+  return r;
+}
+
+GuardReport guard_film_compression(const char* term, double force, double kn, double radius, double bound) {
+  GuardReport r;
+  if (!(kn > 0 && radius > 0)) return r;
+  const double rel = force / (kn * radius);
+  if (!(rel > bound)) return r;
+  r.kind = GuardKind::film_compression;
+  r.field = term;
+  r.value = {rel, force, (kn / radius) * rel / bound};
   r.bound = bound;
   return r;
 }

@@ -18,6 +18,7 @@ enum class GuardKind : uint8_t {
   overlap,             // contact spring compression delta/a above the bound
   lub_positive_power,  // a lubricated pair doing positive work beyond round-off
   low_stiffness,       // set-up warning: stiffness number k_n/(a T_y) below the bound
+  film_compression,    // set-up warning: the closest lubrication film compresses its spring beyond the bound
 };
 const char* guard_name(GuardKind k);
 
@@ -93,6 +94,19 @@ GuardReport guard_plate_overlap(int plate, std::span<const double> gap, std::spa
 // kappa = 100 overlaps exceed a few % of a radius and the rigid-grain rheology is not what is simulated.
 // Returns low_stiffness (a warning) below `bound`; T_y = 0 never warns.
 GuardReport guard_stiffness_number(double stiffness_over_radius, double normal_stress, double bound = 100);
+
+// Set-up: the stress scale of the lubrication films (issue 11). The stiffness number above sees only T_y, but at a
+// high viscosity or rate the films load the springs far more: the normal film at the smallest regularised gap
+// h = eps a carries F = nu_n(eps a) v (nu_s for the shear film if larger), v = 2 a gammadot the affine speed of
+// two neighbours across one diameter, and through the Maxwell spring (model.md section 3: the same k_n as the
+// contact) and the contact beyond it that force compresses the pair by delta = F / k_n. So
+//   delta/a ~ F / (k_n a) = 3 pi eta gammadot / (eps k_n/a)   (normal film, gap_floor 1),
+// independent of a. Unlike 4/kappa (a mean over contacts, whose peaks run 3-6 times higher), this is already the
+// closest pair's value: 0.085 for shear_lub.toml (102 Pa s, I = 0.14), where the stability map measured largest
+// overlaps of 0.08-0.10 a, and 0.25 at 300 Pa s, which tripped the 0.25 overlap guard (bench/RESULTS.md).
+// `force` is F (N), `kn` the pair stiffness (N/m), `radius` a; `term` names the film ("normal", "shear").
+// Returns film_compression with value = {delta/a, F, k_n/a needed for delta/a = bound} when delta/a > bound.
+GuardReport guard_film_compression(const char* term, double force, double kn, double radius, double bound);
 
 // ---- lubrication power ------------------------------------------------------------------------------
 // lub_power[p]: the power of pair p's viscous film terms (W), <= 0 for a dissipative film: for the

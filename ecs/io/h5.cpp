@@ -59,8 +59,14 @@ Handle open_attr_for_write(hid_t obj, const std::string& name, hid_t type, hid_t
 }  // namespace
 
 Handle create_file(const std::string& path) {
+  // No raw-data chunk cache: densus only appends to the files it creates (a frame is one chunk, written whole
+  // and never read back by the writer), and HDF5's default 1 MiB cache per dataset kept every written frame
+  // chunk in memory until it was full: resident memory grew with the frames written (bench/RESULTS.md,
+  // Reliability IV).
+  Handle fapl(check(H5Pcreate(H5P_FILE_ACCESS), "file access plist"), H5Pclose);
+  check(H5Pset_cache(fapl.id(), 0, 0, 0, 1.0), "chunk cache of " + path);
   errno = 0;
-  const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id());
   if (id < 0) {
     const int err = errno;
     throw Error("HDF5: cannot create " + path + (err ? std::string(": ") + std::strerror(err) : ""));
@@ -93,6 +99,10 @@ void flush(hid_t file) {
     const int err = errno;
     throw Error(cannot_write(file_name(file), err));
   }
+  // HDF5 keeps freed blocks on its own free lists for reuse, per block size; the pair tables change size at
+  // every snapshot, so the lists grew with the snapshots written. Returned to the allocator here (once per
+  // flush: per snapshot, not per step).
+  H5garbage_collect();
 }
 
 void close(Handle& file, const std::string& path) {

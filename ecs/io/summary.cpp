@@ -116,6 +116,25 @@ void write_summary_json(const std::string& path, const SummaryInput& in) {
     j["mean_dt_D"] = mean(dtD);
     j["lubrication_pairs"] = s.triangulation ? "triangulation" : "cutoff";
   }
+  // Warnings (issue 11): the set-up's sentences, then the run-time ones with where they happened, and the
+  // largest overlap the guards saw (a run can end "ok" with it above run.warn_overlap: it says so here).
+  j["warnings"] = s.warnings;
+  auto warning = [](const RunWarning& w) {
+    nlohmann::ordered_json x;
+    x["kind"] = w.kind;
+    x["phase"] = w.phase;
+    x["step"] = w.step;
+    x["pair"] = {w.particle, w.other};  // particle ids; -2 / -3: the bottom / top plate
+    x["value"] = w.value;
+    x["level"] = w.level;
+    if (!w.message.empty()) x["message"] = w.message;
+    return x;
+  };
+  j["run_warnings"] = nlohmann::ordered_json::array();
+  if (in.health) {
+    for (const RunWarning& w : in.health->warnings) j["run_warnings"].push_back(warning(w));
+    j["overlap_max"] = in.health->overlap_max.step >= 0 ? warning(in.health->overlap_max) : nullptr;
+  }
   j["prepare_steps"] = in.prepare_steps;
   j["neighbour_builds"] = in.neighbour_builds;
   // Long-run health (issue 11, item 7): the process's peak resident set (Linux ru_maxrss is in KiB).
