@@ -52,7 +52,7 @@ struct Settings {
   double target_mu_rel_err = 0;    // run.target_mu_rel_err: the same as a fraction of mu (0: off)
   bool fluid_viscous_stress = false;  // fluid.viscous_stress: the suspending fluid's eta gammadot in sigma_xy and T_x
   double guard_overlap = 0.25;  // largest delta/a before the overlap guard stops the run (run.guard_overlap)
-  double warn_overlap = 0.15;   // delta/a above which the run warns once and goes on (run.warn_overlap)
+  double warn_overlap = 0.25;   // delta/a above which the run warns once and goes on (run.warn_overlap)
   std::vector<std::string> warnings;
 };
 

@@ -6,7 +6,6 @@
 
 #include "ecs/particle_order.hpp"
 #include "kernels/guards.hpp"
-#include "kernels/lubrication.hpp"
 #include "kernels/lubrication_implicit.hpp"
 
 namespace densus {
@@ -18,19 +17,13 @@ void warn_once(Settings& set, const std::string& m) {
 }
 
 // The stress scale of the lubrication films at the imposed rate (kernels/guards.hpp guard_film_compression):
-// the normal (or shear) film at the smallest regularised gap h = eps a, under the approach speed 2 a gammadot,
-// pressing on the pair stiffness k_n = kn_over_r a. A warning above run.warn_overlap; refused where the film
-// alone would push the spheres a whole radius into each other (delta/a >= 1: the soft-contact model then
-// means nothing, and the overlap guard would stop the run after the preparation was paid).
+// a warning above kFilmWarn = 0.15; refused where the films would push spheres a whole radius into each other
+// (delta/a >= 1, four times the default guard: the soft-contact model then means nothing, and the overlap
+// guard would stop the run once the preparation was paid).
 void check_film_compression(const Scene& s, Settings& set) {
   if (!set.lubrication || !(set.shear_rate > 0) || !(set.viscosity > 0)) return;
-  LubricationParams par = set.lub;
-  par.viscosity = set.viscosity;
-  const double a = set.radius_mean, v = 2 * a * set.shear_rate, kn = set.contact.kn_over_r * a;
-  const LubCoefficients c = lubrication_coefficients(par, set.contact.roughness * a, a);
-  const bool normal = c.nu_n >= c.nu_s;
-  const GuardReport r = guard_film_compression(normal ? "normal" : "shear", (normal ? c.nu_n : c.nu_s) * v, kn, a,
-                                               set.warn_overlap);
+  const GuardReport r =
+      guard_film_compression(set.viscosity * set.shear_rate, set.contact.kn_over_r, kFilmWarn);
   if (!r.tripped()) return;
   if (r.value.x >= 1)
     throw SceneError(s.at(s.has("fluid.viscous_number") ? "fluid.viscous_number" : "fluid.viscosity") +

@@ -122,11 +122,11 @@ std::string GuardReport::message() const {
         << 4 / value.x << " of a radius; raise contact.stiffness_over_radius to at least " << bound * value.y << " Pa";
       break;
     case GuardKind::film_compression:
-      s << "the " << field << " lubrication film at the closest gap h = eps a under the imposed shear rate carries "
-        << value.y << " N, which compresses its spring (k_n, contact and Maxwell) by delta/a = " << value.x
-        << " > " << bound << ": the films, not T_y, set the contact stress scale; expect the overlap guard "
-        << "(run.guard_overlap); lower the viscosity or the rate, or raise contact.stiffness_over_radius to at least "
-        << value.z << " Pa";
+      s << "the lubrication films' viscous stress eta gammadot = " << value.y
+        << " Pa sets the contact load (the stiffness number sees only T_y): the largest compression is about "
+        << "delta/a = " << kFilmLoad << " eta gammadot / (k_n/a) = " << value.x << " > " << bound
+        << "; expect the overlap guard (run.guard_overlap); lower the viscosity or the rate, or raise "
+        << "contact.stiffness_over_radius to at least " << value.z << " Pa";
       break;
     case GuardKind::ok:
       break;
@@ -259,14 +259,14 @@ GuardReport guard_stiffness_number(double stiffness_over_radius, double normal_s
   return r;
 }
 
-GuardReport guard_film_compression(const char* term, double force, double kn, double radius, double bound) {
+GuardReport guard_film_compression(double viscous_stress, double stiffness_over_radius, double bound) {
   GuardReport r;
-  if (!(kn > 0 && radius > 0)) return r;
-  const double rel = force / (kn * radius);
+  if (!(stiffness_over_radius > 0)) return r;
+  const double rel = kFilmLoad * viscous_stress / stiffness_over_radius;
   if (!(rel > bound)) return r;
   r.kind = GuardKind::film_compression;
-  r.field = term;
-  r.value = {rel, force, (kn / radius) * rel / bound};
+  r.field = "lubrication";
+  r.value = {rel, viscous_stress, stiffness_over_radius * rel / bound};
   r.bound = bound;
   return r;
 }

@@ -96,17 +96,22 @@ GuardReport guard_plate_overlap(int plate, std::span<const double> gap, std::spa
 GuardReport guard_stiffness_number(double stiffness_over_radius, double normal_stress, double bound = 100);
 
 // Set-up: the stress scale of the lubrication films (issue 11). The stiffness number above sees only T_y, but at a
-// high viscosity or rate the films load the springs far more: the normal film at the smallest regularised gap
-// h = eps a carries F = nu_n(eps a) v (nu_s for the shear film if larger), v = 2 a gammadot the affine speed of
-// two neighbours across one diameter, and through the Maxwell spring (model.md section 3: the same k_n as the
-// contact) and the contact beyond it that force compresses the pair by delta = F / k_n. So
-//   delta/a ~ F / (k_n a) = 3 pi eta gammadot / (eps k_n/a)   (normal film, gap_floor 1),
-// independent of a. Unlike 4/kappa (a mean over contacts, whose peaks run 3-6 times higher), this is already the
-// closest pair's value: 0.085 for shear_lub.toml (102 Pa s, I = 0.14), where the stability map measured largest
-// overlaps of 0.08-0.10 a, and 0.25 at 300 Pa s, which tripped the 0.25 overlap guard (bench/RESULTS.md).
-// `force` is F (N), `kn` the pair stiffness (N/m), `radius` a; `term` names the film ("normal", "shear").
-// Returns film_compression with value = {delta/a, F, k_n/a needed for delta/a = bound} when delta/a > bound.
-GuardReport guard_film_compression(const char* term, double force, double kn, double radius, double bound);
+// high viscosity or rate the films load the springs far more (through the Maxwell element the film force
+// compresses the same k_n as the contact, model.md section 3). The film force a pair ends up carrying is what the
+// flow drives into it, a multiple of the viscous stress eta gammadot times (2a)^2, so
+//   delta/a ~ C eta gammadot / (k_n/a),   C = 270,
+// C measured on the stability map (bench/RESULTS.md, Reliability IV; N = 200, I = 0.14): the largest overlaps
+// were 0.08-0.12 a at eta gammadot = 157 Pa (shear_lub.toml, any eps/a from 0.001 to 0.1) and the 0.25 guard
+// tripped at 460 and 630 Pa (300 Pa s; T_y = 3e3 Pa at Iv = 0.21), C = 270-320. It is the normal film at the
+// smallest regularised gap h = eps a under the affine approach 2 a gammadot, 3 pi / eps, at the reference
+// eps/a = 0.035, but the map shows no dependence on eps (the films arrest the approach before h = eps a), so
+// the roughness is not in it. Like 4/kappa it is an estimate of the largest compression, not a bound.
+// Returns film_compression with value = {delta/a, eta gammadot, k_n/a needed for delta/a = bound} when
+// delta/a > bound.
+inline constexpr double kFilmLoad = 270;
+// The set-up warns above this estimate: 0.085 for shear_lub.toml (quiet), 0.24 at 300 Pa s (warned).
+inline constexpr double kFilmWarn = 0.15;
+GuardReport guard_film_compression(double viscous_stress, double stiffness_over_radius, double bound);
 
 // ---- lubrication power ------------------------------------------------------------------------------
 // lub_power[p]: the power of pair p's viscous film terms (W), <= 0 for a dissipative film: for the

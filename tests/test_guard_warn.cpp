@@ -94,34 +94,34 @@ TEST(GuardWarn, OverlapAboveTheWarningLevelIsSaidOnceAndChangesNothing) {
   fs::remove_all(b);
 }
 
-// delta/a ~ 3 pi eta gammadot / (eps k_n/a) = 3 pi Iv T_y / (eps k_n/a) with gap_floor 1 and the normal film
-// the larger (kernels/guards.hpp): 0.0848 at Iv = 0.21 (shear_lub.toml: no warning), 0.242 at Iv = 0.6 (the
-// stability map's 300 Pa s row, which tripped the 0.25 guard: a warning naming the normal film), 1.21 at
-// Iv = 3 (refused, naming the key).
+// delta/a ~ 270 eta gammadot / (k_n/a) = 270 Iv T_y / (k_n/a) (kernels/guards.hpp): 0.085 at Iv = 0.21
+// (shear_lub.toml: no warning, at eps/a 0.035 and 0.001 alike), 0.243 at Iv = 0.6 (the stability map's 300 Pa s
+// row, which tripped the 0.25 guard: a warning naming the films), 1.22 at Iv = 3 (refused, naming the key).
 TEST(GuardWarn, FilmCompressionAtSetUpNamesTheLubricationAsTheStressScale) {
-  auto setup = [](double iv) {
+  auto setup = [](double iv, double eps = 0.035) {
     const std::string text =
-        "[particles]\ncount = 60\nseed = 2\n[shear]\ninertial_number = 0.14\n[fluid]\nviscous_number = " +
-        std::to_string(iv) + "\n[output]\nprogress = false\n";
+        "[particles]\ncount = 60\nseed = 2\n[contact]\nroughness = " + std::to_string(eps) +
+        "\n[shear]\ninertial_number = 0.14\n[fluid]\nviscous_number = " + std::to_string(iv) +
+        "\n[output]\nprogress = false\n";
     Simulation sim(load_scene_text(text, "lub.toml"), RunOptions{});
     sim.setup_particles();
     return sim.settings();
   };
   auto film = [](const Settings& s) -> std::string {
     for (const auto& w : s.warnings)
-      if (w.find("lubrication film") != std::string::npos) return w;
+      if (w.find("lubrication films") != std::string::npos) return w;
     return "";
   };
-  EXPECT_EQ(film(setup(0.21)), "") << "the reference scene's films stay below run.warn_overlap";
+  EXPECT_EQ(film(setup(0.21)), "") << "the reference scene's films stay below kFilmWarn";
+  EXPECT_EQ(film(setup(0.21, 0.001)), "") << "ran fine in the stability map (largest overlap 0.12 a)";
   const Settings s = setup(0.6);
   const std::string w = film(s);
   ASSERT_NE(w, "") << "no film warning at Iv = 0.6";
-  EXPECT_NE(w.find("the normal lubrication film"), std::string::npos) << w;
-  EXPECT_NE(w.find("not T_y"), std::string::npos) << w;
-  // the printed delta/a is the closed form to the printed digits
-  const double expect = 3 * M_PI * s.viscosity * s.shear_rate / (s.contact.roughness * s.contact.kn_over_r);
-  EXPECT_NEAR(expect, 3 * M_PI * 0.6 * 750 / (0.035 * 5e5), 1e-12);
-  const auto at = w.find("delta/a = ");
+  EXPECT_NE(w.find("viscous stress eta gammadot = 450 Pa"), std::string::npos) << w;  // Iv T_y
+  EXPECT_NE(w.find("sees only T_y"), std::string::npos) << w;
+  const double expect = 270 * s.viscosity * s.shear_rate / s.contact.kn_over_r;
+  EXPECT_NEAR(expect, 270 * 0.6 * 750 / 5e5, 1e-12);
+  const auto at = w.find("(k_n/a) = ");
   ASSERT_NE(at, std::string::npos);
   EXPECT_NEAR(std::strtod(w.c_str() + at + 10, nullptr), expect, 1e-5 * expect) << w;
   // a whole radius: refused before any preparation, naming the key

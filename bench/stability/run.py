@@ -10,7 +10,9 @@ state, null/NaN in the summary's mu or phi, mu outside [0, 3], the peak kinetic 
 Writes bench/stability/results.csv and bench/figures/stability_map.png.
 
 Usage: bench/stability/run.py [--densus /tmp/stab/densus] [--count 200] [--steps 30000] [--jobs 2]
-       [--out /tmp/densus-stability] [--only dry,lub,pfv] [--plot-only]
+       [--out /tmp/densus-stability] [--only dry,lub,pfv] [--cases pfv:roughness:0.01,...] [--plot-only]
+A run that ends "ok" with an overlap warning in summary.json (run_warnings, Reliability IV) is flagged, not
+silent garbage.
 Every run: --threads 1 under nice -n 15, at most --jobs at a time.
 """
 import argparse
@@ -87,14 +89,16 @@ def kinetic_ratio(f, summary, rho, kn_over_r, r, body):
 
 
 def garbage(row, bound):
-    """Why a run that ended 'ok' is not trustworthy (empty if nothing is wrong)."""
+    """Why a run that ended 'ok' is not trustworthy and densus did not say so (empty if nothing is wrong or if
+    densus flagged it: an overlap above 0.25 a with an overlap warning in summary.json run_warnings is flagged)."""
     if row["status"] != "ok":
         return ""
     why = []
     if row["finite"] is False:
         why.append("non-finite state")
-    if row["max_overlap"] != "" and row["max_overlap"] > min(bound, 0.25):  # 0.25 a: meaningless at any bound
-        why.append(f"overlap {row['max_overlap']} > 0.25" + (f" (guard raised to {bound})" if bound > 0.25 else ""))
+    over = max([x for x in (row["max_overlap"], row["overlap_max"]) if x != ""] or [0.0])
+    if over > min(bound, 0.25) and "overlap" not in row["run_warnings"]:  # 0.25 a: meaningless at any bound
+        why.append(f"overlap {over} > 0.25" + (f" (guard raised to {bound})" if bound > 0.25 else ""))
     reached = isinstance(row["strain"], float) and row["strain"] > float(row["average_from"]) + 0.01
     for k in ("mu", "phi"):
         if reached and row[k] is None or (isinstance(row[k], float) and not math.isfinite(row[k])):
@@ -117,7 +121,8 @@ def case(out, family, label, value, base_sets, over, rho=2500.0):
            "status": "", "guard": "", "error": "",
            "warnings": " | ".join(l for l in err.splitlines() if "warning" in l.lower()),
            "max_overlap": "", "guard_bound": "", "ke_over_ref": "", "finite": "", "mu": "", "mu_err": "", "phi": "",
-           "strain": "", "average_from": all_sets.get("run.average_from_strain", ""), "stiffness_number": "", "dt": "", "steps": "", "silent_garbage": ""}
+           "strain": "", "average_from": all_sets.get("run.average_from_strain", ""), "stiffness_number": "", "dt": "", "steps": "", "silent_garbage": "",
+           "run_warnings": "", "overlap_max": "", "setup_warnings": ""}
     sj = os.path.join(d, "summary.json")
     summary = {}
     if os.path.exists(sj) and os.path.getsize(sj):
@@ -125,6 +130,13 @@ def case(out, family, label, value, base_sets, over, rho=2500.0):
         row.update(status=summary.get("status", ""), guard=summary.get("guard", ""), error=summary.get("error", ""),
                    dt=summary.get("dt", ""), steps=summary.get("steps", ""), mu=summary.get("mu"), mu_err=summary.get("mu_err"),
                    phi=summary.get("phi"), strain=summary.get("strain", ""))
+        # what densus itself says short of stopping (Reliability IV): run-time warnings and the guards' peak
+        rw = summary.get("run_warnings") or []
+        row["run_warnings"] = " | ".join(f"{w['kind']} {w['value']:.4g} > {w['level']:g} at {w['phase']} step "
+                                         f"{w['step']} pair {tuple(w['pair'])}" for w in rw)
+        om = summary.get("overlap_max")
+        row["overlap_max"] = round(om["value"], 5) if om else ""
+        row["setup_warnings"] = " | ".join(summary.get("warnings") or [])[:300]
     elif rc != 0:
         row.update(status="refused" if rc == 2 else "error",
                    error=" / ".join(l for l in err.splitlines() if "warning" not in l.lower())[-300:])
@@ -194,6 +206,8 @@ def main():
     ap.add_argument("--out", default="/tmp/densus-stability")
     ap.add_argument("--only", default="", help="comma-separated families to run (default all)")
     ap.add_argument("--plot-only", action="store_true", help="redraw the figure from results.csv")
+    ap.add_argument("--cases", default="", help="only these rows, family:parameter:value,... (merged into "
+                    "results.csv, replacing the same rows)")
     args = ap.parse_args()
     DENSUS = args.densus
     if args.plot_only:
@@ -212,6 +226,9 @@ def main():
     avg_from = {"dry": 0.25, "lub": 0.5, "pfv": 0.25}  # mu, phi averaged over the second half of the reference run
     common = {"particles.file": f'"{base}/run.h5"', "prepare.enabled": "false", "output.progress": "false"}
     cases = [c for c in grid(base, dt_crit, steps) if not args.only or c[0] in args.only.split(",")]
+    pick = {tuple(x.split(":")) for x in args.cases.split(",") if x}
+    if pick:
+        cases = [c for c in cases if (c[0], c[1], f"{c[2]:g}") in pick]
     rows = []
     with cf.ThreadPoolExecutor(max_workers=args.jobs) as ex:
         futs = []
@@ -222,14 +239,19 @@ def main():
             futs.append(ex.submit(case, args.out, fam, par, v, b, over))
         rows = [f.result() for f in futs]
     path = os.path.join(HERE, "results.csv")
-    if args.only and os.path.exists(path):  # keep the other families' rows
-        old = [r for r in csv.DictReader(open(path)) if r["family"] not in args.only.split(",")]
+    if (args.only or pick) and os.path.exists(path):  # keep the other rows
+        done = {(r["family"], r["parameter"], f"{float(r['value']):g}") for r in rows}
+        old = [r for r in csv.DictReader(open(path)) if (not args.only or r["family"] not in args.only.split(","))
+               and (r["family"], r["parameter"], f"{float(r['value']):g}") not in done]
         rows = old + rows
+    keys = list(rows[-1].keys())
+    for r in rows:
+        keys += [k for k in r if k not in keys]
     with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[-1].keys()))
+        w = csv.DictWriter(fh, fieldnames=keys)
         w.writeheader()
         for r in rows:
-            w.writerow({k: r.get(k, "") for k in rows[-1].keys()})
+            w.writerow({k: r.get(k, "") for k in keys})
     plot(rows, args.count)
 
 
@@ -260,6 +282,8 @@ def plot(rows, count):
                 st = r["status"]
                 if r.get("silent_garbage"):
                     col, lab = "magenta", "SILENT: " + r["silent_garbage"][:30]
+                elif st == "ok" and (r.get("run_warnings") or "film" in (r.get("setup_warnings") or "")):
+                    col, lab = "goldenrod", "ok, warned: " + (r.get("run_warnings") or "film")[:22]
                 elif st == "ok":
                     col, lab = "green", "ok"
                 elif st == "refused" or str(r["exit"]) == "2":
@@ -276,8 +300,9 @@ def plot(rows, count):
             ax.set_ylim(1e-4, 1e4)
             ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=7, loc="upper left")
-    fig.suptitle(f"densus stability map II (N = {count}, short runs, 1 thread; bands: green ok, red guard tripped, "
-                 "orange refused at set-up, purple failed otherwise, magenta ok but garbage; dotted: overlap guard)",
+    fig.suptitle(f"densus stability map III (N = {count}, short runs, 1 thread; bands: green ok, gold ok with a "
+                 "warning, red guard tripped, orange refused at set-up, purple failed otherwise, magenta ok but "
+                 "garbage unflagged; dotted: overlap guard)",
                  fontsize=10)
     fig.tight_layout()
     os.makedirs(os.path.dirname(FIG), exist_ok=True)

@@ -87,9 +87,9 @@ const std::vector<KeySpec>& scene_schema() {
       {"run.snapshot_interval", K::integer, "20000", 1, big, "steps", "particle snapshots and restart state"},
       {"run.guard_overlap", K::real, "0.25", 0, inf, "",
        "largest contact compression (eps - h)/a before the run stops (overlap guard)"},
-      {"run.warn_overlap", K::real, "0.15", 0, inf, "",
+      {"run.warn_overlap", K::real, "0.25", 0, inf, "",
        "contact compression (eps - h)/a above which the run warns once (log and summary.json run_warnings) and "
-       "goes on; the set-up warns when the closest film's estimated compression passes it"},
+       "goes on: matters where run.guard_overlap is raised above it (summary.json overlap_max has the peak)"},
       {"run.threads", K::integer, "0", 0, 4096, "", "worker threads (0: all cores); --threads overrides"},
       {"fluid.viscosity", K::real, "0", 0, inf, "Pa s", "eta; 0 is dry (no lubrication kernel runs)",
        "fluid.viscous_number"},
