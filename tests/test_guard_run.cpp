@@ -19,12 +19,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path scratch(const std::string& name) {
-  const fs::path d = scratch_dir("guard_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path scratch(const std::string& name) { return fresh_scratch_dir("guard_" + name); }
 
 // Runs the scene, expects a GuardError, returns summary.json.
 nlohmann::json run_tripping(const std::string& text, const fs::path& dir, std::string* what) {

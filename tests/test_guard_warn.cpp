@@ -27,12 +27,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-fs::path fresh(const std::string& name) {
-  const fs::path d = scratch_dir("warn_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path fresh(const std::string& name) { return fresh_scratch_dir("warn_" + name); }
 
 RunOptions options(const fs::path& d) {
   RunOptions opt;
