@@ -107,6 +107,8 @@ def garbage(row, bound):
         why.append(f"mu = {row['mu']:.3g}")
     if row["ke_over_ref"] != "" and row["ke_over_ref"] > 100:
         why.append("KE > 100 E_ref")
+    if why and row["run_warnings"]:  # densus warned about this run (its contacts beyond small overlaps): flagged
+        return ""
     return "; ".join(why)
 
 
@@ -275,6 +277,8 @@ def plot(rows, count):
             fl = lambda r, k: float(r[k]) if r.get(k) not in ("", None, "None") else np.nan
             xs = [float(r["value"]) for r in rs]
             ax.plot(xs, [fl(r, "max_overlap") for r in rs], "o-", label="max overlap delta/a (last frame)")
+            ax.plot(xs, [fl(r, "overlap_max") for r in rs], "x-", color="C4",
+                    label="peak overlap delta/a (guards, every observation)")
             ax.plot(xs, [fl(r, "ke_over_ref") for r in rs], "s--", label="peak KE / E_ref")
             ax.plot(xs, [fl(r, "mu") for r in rs], "^:", label="mu (whole run)")
             ax.axhline(float(rs[0].get("guard_bound") or GUARD_DEFAULT[fam]), color="C0", lw=0.8, ls=":")
@@ -283,7 +287,7 @@ def plot(rows, count):
                 if r.get("silent_garbage"):
                     col, lab = "magenta", "SILENT: " + r["silent_garbage"][:30]
                 elif st == "ok" and (r.get("run_warnings") or "film" in (r.get("setup_warnings") or "")):
-                    col, lab = "goldenrod", "ok, warned: " + (r.get("run_warnings") or "film")[:22]
+                    col, lab = "olive", "ok, warned: " + (r.get("run_warnings") or "film")[:22]
                 elif st == "ok":
                     col, lab = "green", "ok"
                 elif st == "refused" or str(r["exit"]) == "2":
@@ -300,7 +304,7 @@ def plot(rows, count):
             ax.set_ylim(1e-4, 1e4)
             ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=7, loc="upper left")
-    fig.suptitle(f"densus stability map III (N = {count}, short runs, 1 thread; bands: green ok, gold ok with a "
+    fig.suptitle(f"densus stability map III (N = {count}, short runs, 1 thread; bands: green ok, olive ok with a "
                  "warning, red guard tripped, orange refused at set-up, purple failed otherwise, magenta ok but "
                  "garbage unflagged; dotted: overlap guard)",
                  fontsize=10)
