@@ -18,6 +18,7 @@ enum class GuardKind : uint8_t {
   overlap,             // contact spring compression delta/a above the bound
   lub_positive_power,  // a lubricated pair doing positive work beyond round-off
   low_stiffness,       // set-up warning: stiffness number k_n/(a T_y) below the bound
+  film_compression,    // set-up warning: the closest lubrication film compresses its spring beyond the bound
 };
 const char* guard_name(GuardKind k);
 
@@ -93,6 +94,24 @@ GuardReport guard_plate_overlap(int plate, std::span<const double> gap, std::spa
 // kappa = 100 overlaps exceed a few % of a radius and the rigid-grain rheology is not what is simulated.
 // Returns low_stiffness (a warning) below `bound`; T_y = 0 never warns.
 GuardReport guard_stiffness_number(double stiffness_over_radius, double normal_stress, double bound = 100);
+
+// Set-up: the stress scale of the lubrication films (issue 11). The stiffness number above sees only T_y, but at a
+// high viscosity or rate the films load the springs far more (through the Maxwell element the film force
+// compresses the same k_n as the contact, model.md section 3). The film force a pair ends up carrying is what the
+// flow drives into it, a multiple of the viscous stress eta gammadot times (2a)^2, so
+//   delta/a ~ C eta gammadot / (k_n/a),   C = 270,
+// C measured on the stability map (bench/RESULTS.md, Reliability IV; N = 200, I = 0.14): the largest overlaps
+// were 0.08-0.12 a at eta gammadot = 157 Pa (shear_lub.toml, any eps/a from 0.001 to 0.1) and the 0.25 guard
+// tripped at 460 and 630 Pa (300 Pa s; T_y = 3e3 Pa at Iv = 0.21), C = 270-320. It is the normal film at the
+// smallest regularised gap h = eps a under the affine approach 2 a gammadot, 3 pi / eps, at the reference
+// eps/a = 0.035, but the map shows no dependence on eps (the films arrest the approach before h = eps a), so
+// the roughness is not in it. Like 4/kappa it is an estimate of the largest compression, not a bound.
+// Returns film_compression with value = {delta/a, eta gammadot, k_n/a needed for delta/a = bound} when
+// delta/a > bound.
+inline constexpr double kFilmLoad = 270;
+// The set-up warns above this estimate: 0.085 for shear_lub.toml (quiet), 0.24 at 300 Pa s (warned).
+inline constexpr double kFilmWarn = 0.15;
+GuardReport guard_film_compression(double viscous_stress, double stiffness_over_radius, double bound);
 
 // ---- lubrication power ------------------------------------------------------------------------------
 // lub_power[p]: the power of pair p's viscous film terms (W), <= 0 for a dissipative film: for the
