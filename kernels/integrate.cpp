@@ -3,6 +3,7 @@
 #include <atomic>
 #include <stdexcept>
 
+#include "kernels/contact.hpp"
 #include "kernels/grain.hpp"
 
 namespace densus {
@@ -14,11 +15,15 @@ namespace {
 template <int NT>
 void gather_terms(std::span<const uint32_t> pair_i, const PairIndex& index, std::span<const PairForceTerm> terms,
                   const WallContacts& walls, std::span<Vec3> force, std::span<Vec3> torque) {
-  const Vec3 *F[NT], *TI[NT], *TJ[NT];
+  const Vec3 *F[NT], *TI[NT], *TJ[NT], *TL[NT];
+  const double *G[NT], *R[NT];
   for (int t = 0; t < NT; ++t) {
     F[t] = terms[t].force.data();
     TI[t] = terms[t].torque_i.empty() ? nullptr : terms[t].torque_i.data();
     TJ[t] = terms[t].torque_j.empty() ? nullptr : terms[t].torque_j.data();
+    TL[t] = terms[t].lever_torque.empty() ? nullptr : terms[t].lever_torque.data();
+    G[t] = terms[t].gap.data();
+    R[t] = terms[t].radius.data();
   }
   const uint32_t* off = index.offsets.data();
   const uint32_t* ent = index.entries.data();
@@ -31,17 +36,21 @@ void gather_terms(std::span<const uint32_t> pair_i, const PairIndex& index, std:
     for (std::size_t k = begin; k < end; ++k) {
       Vec3 f = wf0[k] + wf1[k];
       Vec3 t = wt0[k] + wt1[k];
+      double a_k[NT > 0 ? NT : 1];  // k's radius for the lever torques (contact_torque)
+      for (int q = 0; q < NT; ++q) a_k[q] = TL[q] ? R[q][k] : 0;
       for (uint32_t e = off[k]; e < off[k + 1]; ++e) {
         const uint32_t p = ent[e];
         if (pi[p] == k) {
           for (int q = 0; q < NT; ++q) {
             f += F[q][p];
             if (TI[q]) t += TI[q][p];
+            if (TL[q]) t += contact_torque(TL[q][p], a_k[q], G[q][p]);
           }
         } else {
           for (int q = 0; q < NT; ++q) {
             f -= F[q][p];
             if (TJ[q]) t += TJ[q][p];
+            if (TL[q]) t += contact_torque(TL[q][p], a_k[q], G[q][p]);
           }
         }
       }
@@ -111,12 +120,18 @@ long integrate_impl(const Box& box, const IntegrateParams& par, std::span<Vec3> 
 void gather_forces(std::span<const uint32_t> pair_i, const PairIndex& index, std::span<const PairForceTerm> terms,
                    const WallContacts& walls, std::span<Vec3> force, std::span<Vec3> torque) {
   switch (terms.size()) {
-    case 0: return gather_terms<0>(pair_i, index, terms, walls, force, torque);
-    case 1: return gather_terms<1>(pair_i, index, terms, walls, force, torque);
-    case 2: return gather_terms<2>(pair_i, index, terms, walls, force, torque);
-    case 3: return gather_terms<3>(pair_i, index, terms, walls, force, torque);
-    case 4: return gather_terms<4>(pair_i, index, terms, walls, force, torque);
-    default: throw std::invalid_argument("gather_forces: at most 4 pair force terms");
+    case 0:
+      return gather_terms<0>(pair_i, index, terms, walls, force, torque);
+    case 1:
+      return gather_terms<1>(pair_i, index, terms, walls, force, torque);
+    case 2:
+      return gather_terms<2>(pair_i, index, terms, walls, force, torque);
+    case 3:
+      return gather_terms<3>(pair_i, index, terms, walls, force, torque);
+    case 4:
+      return gather_terms<4>(pair_i, index, terms, walls, force, torque);
+    default:
+      throw std::invalid_argument("gather_forces: at most 4 pair force terms");
   }
 }
 
