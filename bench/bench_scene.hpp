@@ -2,6 +2,8 @@
 // 750 Pa, tiled n x n x n (the plates bound the stack), so every size is a dense sheared packing.
 // Shared by the whole-step (bench_step.cpp) and per-kernel (bench_kernels.cpp) benchmarks.
 #pragma once
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -39,6 +41,19 @@ inline const Packing& reference_packing() {
   return pk;
 }
 
+// The packing files this process wrote, removed when it exits (one per process id and tiling).
+struct WrittenFiles {
+  std::vector<std::string> paths;
+  ~WrittenFiles() {
+    std::error_code ignored;
+    for (const std::string& p : paths) std::filesystem::remove(p, ignored);
+  }
+};
+inline WrittenFiles& written_files() {
+  static WrittenFiles w;
+  return w;
+}
+
 // A scene of the packing tiled n times along each axis, as a CSV of particles: in tile order (each
 // tile in the reference's own order), or sorted along a Morton curve (kernels/reorder.hpp) on cells
 // of one mean diameter when `morton` is set.
@@ -59,9 +74,12 @@ inline std::string tiled_scene(int n, double inertial_number, const std::string&
   std::vector<uint32_t> order(pos.size());
   for (std::size_t k = 0; k < order.size(); ++k) order[k] = uint32_t(k);
   if (morton) order = morton_order(Box{n * p.Lx, n * p.Lz}, pos, 2 * rmean);
+  // One file per process: benchmarks run at once by several sessions wrote one fixed name under each other.
   const std::string csv = (std::filesystem::temp_directory_path() /
-                           ("densus_bench_" + std::to_string(n) + (morton ? "_morton" : "") + ".csv"))
+                           ("densus_bench_" + std::to_string(n) + (morton ? "_morton" : "") + "_" +
+                            std::to_string(::getpid()) + ".csv"))
                               .string();
+  written_files().paths.push_back(csv);
   std::ofstream out(csv);
   out.precision(17);
   for (uint32_t k : order) out << pos[k].x << "," << pos[k].y << "," << pos[k].z << "," << radius[k] << "\n";
