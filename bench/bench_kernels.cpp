@@ -45,8 +45,9 @@ ContactParams contact_params(const World& w) {
 // Per item (pair or particle) time and bytes per call.
 void report(benchmark::State& state, double items, const char* per, double bytes) {
   state.counters["items"] = items;
-  state.counters[std::string("ns_per_") + per] = benchmark::Counter(
-      items * double(state.iterations()) * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters[std::string("ns_per_") + per] =
+      benchmark::Counter(items * double(state.iterations()) * 1e-9, benchmark::Counter::kIsRate |
+                                                                        benchmark::Counter::kInvert);
   state.counters["bytes_per_call"] = bytes;
   state.counters["bytes_per_s"] = benchmark::Counter(bytes * double(state.iterations()), benchmark::Counter::kIsRate);
 }
@@ -92,7 +93,7 @@ void gather_bench(benchmark::State& state, bool morton) {
   Threads t(state);
   World& w = sheared(int(state.range(0)), morton).world();
   const Pairs& q = w.pairs;
-  const PairForceTerm terms[] = {{q.f_contact, {}, {}, q.t_contact, q.gap, w.p.radius}};
+  const PairForceTerm terms[] = {{q.f_contact, q.t_contact_i, q.t_contact_j}};
   for (auto _ : state) gather_forces(q.i, w.index, terms, w.walls, w.p.force, w.p.torque);
   const double N = double(w.p.size()), E = double(w.index.entries.size());
   // offsets, plate forces and torques read, force and torque written; per CSR entry: the entry, the

@@ -16,7 +16,8 @@
   X(branch, Vec3, 1, true, true, true, false, "l = x_j - x_i (minimum image)")                                  \
   X(gap, double, 1, true, true, true, false, "surface gap h")                                                   \
   X(f_contact, Vec3, 1, true, true, true, false, "contact force on i")                                          \
-  X(t_contact, Vec3, 1, true, false, true, false, "n x spring: contact torque on sphere k is t_contact (a_k + h/2)") \
+  X(t_contact_i, Vec3, 1, true, false, true, false, "contact torque on i")                                      \
+  X(t_contact_j, Vec3, 1, true, false, true, false, "contact torque on j")                                      \
   X(contact, uint8_t, 1, true, true, true, false, "1 while h < eps")                                            \
   X(image_vx, double, 1, false, false, false, false, "Lees-Edwards: x velocity of j's image minus j's")         \
   X(slip_work, double, 1, false, true, false, false, "Coulomb slip dissipation of this step's spring update (J)") \

@@ -25,12 +25,13 @@ struct SwapRule {
   Swap rule;
 };
 constexpr SwapRule swap_rules[] = {
-    {"spring", "", Swap::negate},          {"normal", "", Swap::negate},
-    {"branch", "", Swap::negate},          {"gap", "", Swap::same},
-    {"f_contact", "", Swap::negate},       {"t_contact", "", Swap::same},
-    {"contact", "", Swap::same},           {"lub_fn", "", Swap::same},
-    {"f_lub_normal", "", Swap::negate},    {"f_lub_shear", "", Swap::negate},
-    {"t_lub_i", "t_lub_j", Swap::partner}, {"t_lub_j", "t_lub_i", Swap::partner},
+    {"spring", "", Swap::negate},        {"normal", "", Swap::negate},
+    {"branch", "", Swap::negate},        {"gap", "", Swap::same},
+    {"f_contact", "", Swap::negate},     {"t_contact_i", "t_contact_j", Swap::partner},
+    {"t_contact_j", "t_contact_i", Swap::partner}, {"contact", "", Swap::same},
+    {"lub_fn", "", Swap::same},          {"f_lub_normal", "", Swap::negate},
+    {"f_lub_shear", "", Swap::negate},   {"t_lub_i", "t_lub_j", Swap::partner},
+    {"t_lub_j", "t_lub_i", Swap::partner},
 };
 
 // A kept scalar without a rule stays (a gap, a flag, a film force: symmetric in the ends); a kept vector
@@ -79,6 +80,7 @@ void remap_pairs(Pairs& q, std::span<const uint32_t> rank) {
     for (std::size_t k = 0; k < n; ++k)
       if (swapped[k]) std::swap(a[k], b[k]);
   };
+  exchange(q.t_contact_i, q.t_contact_j);
   exchange(q.t_lub_i, q.t_lub_j);
   // Sorted by (i, j) again, with every field (rebuild_pairs merges two sorted lists).
   std::vector<uint32_t> perm(n);

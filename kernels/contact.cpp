@@ -24,8 +24,8 @@ struct LawIn {
   bool was;                            // in contact at the last step (spring and normal hold its state)
 };
 struct LawOut {
-  Vec3 spring, normal, f, tq;  // tq = n x spring: the torque on i is tq (a_i + h/2), on j tq (a_j + h/2)
-  double slip;                 // Coulomb slip dissipation of the step (slip_dissipation, kernels/contact.hpp)
+  Vec3 spring, normal, f, ti, tj;
+  double slip;  // Coulomb slip dissipation of the step (slip_dissipation, kernels/contact.hpp)
 };
 
 inline Vec3 select(bool c, const Vec3& a, const Vec3& b) { return {c ? a.x : b.x, c ? a.y : b.y, c ? a.z : b.z}; }
@@ -39,7 +39,7 @@ inline Vec3 select(bool c, const Vec3& a, const Vec3& b) { return {c ? a.x : b.x
   const Vec3 n = in.l * inv_d;
   const double kn = par.kn_over_r * 2 * ri * rj * (x * d);
   const double fn = kn * (eps - h);
-  const double bi = ri + 0.5 * h, bj = rj + 0.5 * h;  // the levers (contact_torque, kernels/contact.hpp)
+  const double bi = ri + 0.5 * h, bj = rj + 0.5 * h;
   // Continuing contact. Leapfrog: vi, vj, wi, wj are the mid-step values that moved the pair from
   // t - dt to t, so the slip and the twist of that step are taken about the mid-step normal; with it a
   // rigid rotation gives zero slip to second order in dt (first order with the end-of-step normal).
@@ -84,7 +84,9 @@ inline Vec3 select(bool c, const Vec3& a, const Vec3& b) { return {c ? a.x : b.x
   out.spring = spring;
   out.normal = n;
   out.f = spring - n * fn;
-  out.tq = cross(n, spring);
+  const Vec3 tq = cross(n, spring);
+  out.ti = tq * bi;
+  out.tj = tq * bj;
   return out;
 }
 
@@ -99,7 +101,7 @@ struct Block {
   double lx[lanes], ly[lanes], lz[lanes], d[lanes], h[lanes], ri[lanes], rj[lanes];
   double dvx[lanes], dvy[lanes], dvz[lanes], wix[lanes], wiy[lanes], wiz[lanes], wjx[lanes], wjy[lanes], wjz[lanes];
   double sx[lanes], sy[lanes], sz[lanes], nx[lanes], ny[lanes], nz[lanes], was[lanes];
-  double fx[lanes], fy[lanes], fz[lanes], tqx[lanes], tqy[lanes], tqz[lanes];
+  double fx[lanes], fy[lanes], fz[lanes], tix[lanes], tiy[lanes], tiz[lanes], tjx[lanes], tjy[lanes], tjz[lanes];
   double slip[lanes];
   uint32_t pair[lanes];
 };
@@ -133,7 +135,8 @@ DENSUS_LAW_CLONES void law_block(const ContactParams& par_in, Block& b) {
     b.sx[q] = o.spring.x, b.sy[q] = o.spring.y, b.sz[q] = o.spring.z;
     b.nx[q] = o.normal.x, b.ny[q] = o.normal.y, b.nz[q] = o.normal.z;
     b.fx[q] = o.f.x, b.fy[q] = o.f.y, b.fz[q] = o.f.z;
-    b.tqx[q] = o.tq.x, b.tqy[q] = o.tq.y, b.tqz[q] = o.tq.z;
+    b.tix[q] = o.ti.x, b.tiy[q] = o.ti.y, b.tiz[q] = o.ti.z;
+    b.tjx[q] = o.tj.x, b.tjy[q] = o.tj.y, b.tjz[q] = o.tj.z;
     b.slip[q] = o.slip;
   }
 }
@@ -147,7 +150,7 @@ struct PairArrays {
   const double* radius;
   const uint8_t* body;
   const uint32_t *i, *j;
-  Vec3 *spring, *normal, *branch, *force, *torque;
+  Vec3 *spring, *normal, *branch, *force, *torque_i, *torque_j;
   double *gap, *image_vx, *slip_work;  // slip_work: null when not recorded
   uint8_t* contact;
   bool prefetch;  // the list is long enough for the prefetch to pay (prefetch_min_pairs)
@@ -156,7 +159,7 @@ struct PairArrays {
 // The block's results to their pairs (the first `used` lanes). The arrays come by value and are read into
 // locals, so the flag stores (uint8_t may alias anything) do not force a reload of every pointer.
 void scatter(const Block& b, int used, const PairArrays a) {
-  Vec3 *spring = a.spring, *normal = a.normal, *force = a.force, *torque = a.torque;
+  Vec3 *spring = a.spring, *normal = a.normal, *force = a.force, *ti = a.torque_i, *tj = a.torque_j;
   double* slip_work = a.slip_work;
   uint8_t* contact = a.contact;
   for (int q = 0; q < used; ++q) {
@@ -164,7 +167,8 @@ void scatter(const Block& b, int used, const PairArrays a) {
     spring[k] = {b.sx[q], b.sy[q], b.sz[q]};
     normal[k] = {b.nx[q], b.ny[q], b.nz[q]};
     force[k] = {b.fx[q], b.fy[q], b.fz[q]};
-    torque[k] = {b.tqx[q], b.tqy[q], b.tqz[q]};
+    ti[k] = {b.tix[q], b.tiy[q], b.tiz[q]};
+    tj[k] = {b.tjx[q], b.tjy[q], b.tjz[q]};
     contact[k] = 1;
     if (slip_work) slip_work[k] = b.slip[q];
   }
@@ -225,7 +229,7 @@ void contact_chunk(const Box box, const ContactParams par, const PairArrays a, s
       const double ks = par.ks_ratio * pair_stiffness(par.kn_over_r, ri, rj);
       if (ks > 0) slip = dot(a.spring[k], a.spring[k]) / (2 * ks);
       a.contact[k] = 0;
-      a.spring[k] = a.force[k] = a.torque[k] = {};
+      a.spring[k] = a.force[k] = a.torque_i[k] = a.torque_j[k] = {};
     }
     if (a.slip_work) a.slip_work[k] = slip;
   }
@@ -247,8 +251,8 @@ void ContactEvaluator::operator()(const Vec3& l, double ri, double rj, const Vec
     spring = o.spring;
     normal = o.normal;
     f = o.f;
-    ti = contact_torque(o.tq, ri, gap);
-    tj = contact_torque(o.tq, rj, gap);
+    ti = o.ti;
+    tj = o.tj;
     contact = 1;
   } else {
     contact = 0;
@@ -259,23 +263,15 @@ void ContactEvaluator::operator()(const Vec3& l, double ri, double rj, const Vec
 void contact_forces(const Box& box, const ContactParams& par, std::span<const Vec3> pos, std::span<const Vec3> vel,
                     std::span<const Vec3> omega, std::span<const double> radius, std::span<const uint8_t> body,
                     const ContactPairSpans& p) {
-  const PairArrays a{pos.data(),
-                     vel.data(),
-                     omega.data(),
-                     radius.data(),
-                     body.data(),
-                     p.i.data(),
-                     p.j.data(),
-                     p.spring.data(),
-                     p.normal.data(),
-                     p.branch.data(),
-                     p.force.data(),
-                     p.torque.data(),
-                     p.gap.data(),
-                     p.image_vx.data(),
-                     p.slip_work.empty() ? nullptr : p.slip_work.data(),
-                     p.contact.data(),
-                     p.i.size() >= prefetch_min_pairs};
+  const PairArrays a{pos.data(),        vel.data(),
+                     omega.data(),      radius.data(),
+                     body.data(),       p.i.data(),
+                     p.j.data(),        p.spring.data(),
+                     p.normal.data(),   p.branch.data(),
+                     p.force.data(),    p.torque_i.data(),
+                     p.torque_j.data(), p.gap.data(),
+                     p.image_vx.data(), p.slip_work.empty() ? nullptr : p.slip_work.data(),
+                     p.contact.data(),  p.i.size() >= prefetch_min_pairs};
   parallel_ranges(p.i.size(), pair_grain_for(p.i.size()),
                   [&](std::size_t begin, std::size_t end) { contact_chunk(box, par, a, begin, end); });
 }

@@ -24,20 +24,16 @@ struct ContactPairSpans {
   std::span<const uint32_t> i, j;
   std::span<Vec3> spring, normal, branch;
   std::span<double> gap;
-  std::span<Vec3> force;
-  std::span<Vec3> torque;  // n x spring, one per pair: the torque on sphere k is torque (a_k + h/2) (contact_torque)
+  std::span<Vec3> force, torque_i, torque_j;
   std::span<uint8_t> contact;
-  std::span<double> image_vx;  // Lees-Edwards: the velocity jump of j's image (Box::image_vx), for the other pair terms
+  std::span<double> image_vx;   // Lees-Edwards: the velocity jump of j's image (Box::image_vx), for the other pair terms
   std::span<double> slip_work;  // per pair: the Coulomb slip dissipation of this step (below)
 };
 
 inline ContactPairSpans contact_spans(Pairs& p) {
-  return {p.i, p.j, p.spring, p.normal, p.branch, p.gap, p.f_contact, p.t_contact, p.contact, p.image_vx, p.slip_work};
+  return {p.i, p.j, p.spring, p.normal, p.branch, p.gap, p.f_contact, p.t_contact_i, p.t_contact_j, p.contact,
+          p.image_vx, p.slip_work};
 }
-
-// The contact torque on one sphere from the pair's stored torque n x s: its lever a_k + h/2 (the law's
-// product, so the gather and the /pairs rows rebuild the very bits the law would have stored per sphere).
-inline Vec3 contact_torque(const Vec3& tq, double a_k, double h) { return tq * (a_k + 0.5 * h); }
 
 inline double pair_stiffness(double kn_over_r, double ri, double rj) { return kn_over_r * 2 * ri * rj / (ri + rj); }
 

@@ -3,7 +3,6 @@
 #include <atomic>
 #include <stdexcept>
 
-#include "kernels/contact.hpp"
 #include "kernels/grain.hpp"
 
 namespace densus {
@@ -12,9 +11,7 @@ namespace {
 // The gather of NT pair terms (NT known at compile time, so the term loop unrolls and the dry step,
 // one term, carries no loop over terms). The summation order is the CSR order, term by term within a
 // pair, as before: the same bits whatever the thread count.
-// Lever: term 0 is the contact term with one torque per pair (PairForceTerm::lever_torque), known at compile
-// time so that the entry loop carries no test for it.
-template <int NT, bool Lever>
+template <int NT>
 void gather_terms(std::span<const uint32_t> pair_i, const PairIndex& index, std::span<const PairForceTerm> terms,
                   const WallContacts& walls, std::span<Vec3> force, std::span<Vec3> torque) {
   const Vec3 *F[NT], *TI[NT], *TJ[NT];
@@ -23,9 +20,6 @@ void gather_terms(std::span<const uint32_t> pair_i, const PairIndex& index, std:
     TI[t] = terms[t].torque_i.empty() ? nullptr : terms[t].torque_i.data();
     TJ[t] = terms[t].torque_j.empty() ? nullptr : terms[t].torque_j.data();
   }
-  const Vec3* TL = Lever ? terms[0].lever_torque.data() : nullptr;
-  const double* G = Lever ? terms[0].gap.data() : nullptr;
-  const double* R = Lever ? terms[0].radius.data() : nullptr;
   const uint32_t* off = index.offsets.data();
   const uint32_t* ent = index.entries.data();
   const uint32_t* pi = pair_i.data();
@@ -37,24 +31,17 @@ void gather_terms(std::span<const uint32_t> pair_i, const PairIndex& index, std:
     for (std::size_t k = begin; k < end; ++k) {
       Vec3 f = wf0[k] + wf1[k];
       Vec3 t = wt0[k] + wt1[k];
-      const double a_k = Lever ? R[k] : 0;  // k's radius for the lever torque (contact_torque)
       for (uint32_t e = off[k]; e < off[k + 1]; ++e) {
         const uint32_t p = ent[e];
         if (pi[p] == k) {
           for (int q = 0; q < NT; ++q) {
             f += F[q][p];
-            if (Lever && q == 0)
-              t += contact_torque(TL[p], a_k, G[p]);
-            else if (TI[q])
-              t += TI[q][p];
+            if (TI[q]) t += TI[q][p];
           }
         } else {
           for (int q = 0; q < NT; ++q) {
             f -= F[q][p];
-            if (Lever && q == 0)
-              t += contact_torque(TL[p], a_k, G[p]);
-            else if (TJ[q])
-              t += TJ[q][p];
+            if (TJ[q]) t += TJ[q][p];
           }
         }
       }
@@ -123,19 +110,12 @@ long integrate_impl(const Box& box, const IntegrateParams& par, std::span<Vec3> 
 
 void gather_forces(std::span<const uint32_t> pair_i, const PairIndex& index, std::span<const PairForceTerm> terms,
                    const WallContacts& walls, std::span<Vec3> force, std::span<Vec3> torque) {
-  for (std::size_t t = 1; t < terms.size(); ++t)
-    if (!terms[t].lever_torque.empty()) throw std::invalid_argument("gather_forces: only term 0 may have lever torques");
-  const bool lever = !terms.empty() && !terms[0].lever_torque.empty();
-  switch (terms.size() * 2 + lever) {
-    case 0: return gather_terms<0, false>(pair_i, index, terms, walls, force, torque);
-    case 2: return gather_terms<1, false>(pair_i, index, terms, walls, force, torque);
-    case 3: return gather_terms<1, true>(pair_i, index, terms, walls, force, torque);
-    case 4: return gather_terms<2, false>(pair_i, index, terms, walls, force, torque);
-    case 5: return gather_terms<2, true>(pair_i, index, terms, walls, force, torque);
-    case 6: return gather_terms<3, false>(pair_i, index, terms, walls, force, torque);
-    case 7: return gather_terms<3, true>(pair_i, index, terms, walls, force, torque);
-    case 8: return gather_terms<4, false>(pair_i, index, terms, walls, force, torque);
-    case 9: return gather_terms<4, true>(pair_i, index, terms, walls, force, torque);
+  switch (terms.size()) {
+    case 0: return gather_terms<0>(pair_i, index, terms, walls, force, torque);
+    case 1: return gather_terms<1>(pair_i, index, terms, walls, force, torque);
+    case 2: return gather_terms<2>(pair_i, index, terms, walls, force, torque);
+    case 3: return gather_terms<3>(pair_i, index, terms, walls, force, torque);
+    case 4: return gather_terms<4>(pair_i, index, terms, walls, force, torque);
     default: throw std::invalid_argument("gather_forces: at most 4 pair force terms");
   }
 }

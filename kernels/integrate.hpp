@@ -7,13 +7,9 @@
 
 namespace densus {
 
-// One enabled pair term: force on i, torques on i and j (per pair; empty spans: no torque). The contact
-// term stores one torque per pair instead (lever_torque = n x s, kernels/contact.hpp contact_torque): sphere
-// k's torque is lever_torque (radius_k + gap/2), formed in the gather (24 fewer bytes written per contact).
+// One enabled pair term: force on i, torques on i and j (per pair; empty spans: no torque).
 struct PairForceTerm {
   std::span<const Vec3> force, torque_i, torque_j;
-  std::span<const Vec3> lever_torque;  // per pair; with gap (per pair) and radius (per particle)
-  std::span<const double> gap, radius;
 };
 
 // force_k = sum of the terms over k's pairs (in the CSR order) plus the plate contacts.

@@ -162,7 +162,7 @@ struct TwoSpheres : testing_lub::Cluster {
                              pairs.lub_rate,
                              box.sheared() ? std::span<const double>(pairs.image_vx) : std::span<const double>()};
     const LubStepInput in{vel,  omega,   force, torque, radius,
-                          mass, inertia, body,  index,  {pairs.f_contact, {}, {}, pairs.t_contact, pairs.gap, radius},
+                          mass, inertia, body,  index,  {pairs.f_contact, pairs.t_contact_i, pairs.t_contact_j},
                           walls};
     lubrication_step(lp, in, spans, D, work);
   }
@@ -209,7 +209,7 @@ TEST(LeesEdwards, PairAcrossTheFaceFeelsWhatTheSamePairFeelsInTheBulk) {
       const double fc = std::max(1e-30, norm(B.f_contact[0])), fl = norm(B.f_lub_normal[0] + B.f_lub_shear[0]);
       ASSERT_GT(fl, 0);
       expect_close(A.f_contact[0], B.f_contact[0], fc, "contact force");
-      expect_close(A.t_contact[0], B.t_contact[0], fc, "contact torque (n x s)");
+      expect_close(A.t_contact_i[0], B.t_contact_i[0], fc * r, "contact torque");
       expect_close(A.f_lub_normal[0], B.f_lub_normal[0], fl, "normal lubrication");
       expect_close(A.f_lub_shear[0], B.f_lub_shear[0], fl, "shear lubrication");
       expect_close(A.t_lub_i[0], B.t_lub_i[0], fl * r, "lubrication torque i");

@@ -32,6 +32,8 @@ Scene with(std::initializer_list<const char*> sets) {
   return s;
 }
 
+
+
 void expect_identical(const World& a, const World& b) {
   EXPECT_EQ(a.step, b.step);
   EXPECT_TRUE(same_bits(a.p.id, b.p.id));
@@ -47,6 +49,7 @@ void expect_identical(const World& a, const World& b) {
   for (int k = 0; k < 2; ++k) EXPECT_TRUE(same_bits(a.walls.spring[k], b.walls.spring[k]));
   EXPECT_EQ(a.plates[1].y, b.plates[1].y);
 }
+
 
 }  // namespace
 
@@ -72,7 +75,8 @@ TEST(ParticleOrder, PairStateFollowsItsParticles) {
     EXPECT_EQ(w.pairs.spring[r], -1.0 * w0.pairs.spring[q]);
     EXPECT_EQ(w.pairs.branch[r], -1.0 * w0.pairs.branch[q]);
     EXPECT_EQ(w.pairs.f_contact[r], -1.0 * w0.pairs.f_contact[q]);
-    EXPECT_EQ(w.pairs.t_contact[r], w0.pairs.t_contact[q]);  // n x s: (-n) x (-s), the same bits
+    EXPECT_EQ(w.pairs.t_contact_i[r], w0.pairs.t_contact_j[q]);
+    EXPECT_EQ(w.pairs.t_contact_j[r], w0.pairs.t_contact_i[q]);
     EXPECT_EQ(w.pairs.gap[r], w0.pairs.gap[q]);
     EXPECT_EQ(w.pairs.contact[r], w0.pairs.contact[q]);
   }

@@ -90,19 +90,11 @@ RestartData load_restart(const std::string& arg, World& w) {
     using T = typename std::remove_reference_t<decltype(v)>::value_type;
     if (f.lub_only && !q.lubricated) return v.clear();
     const std::string name = std::string("pair_") + f.name;
-    if (f.name == std::string_view("t_contact") && !h5::exists(r.id(), name)) return;  // an older file: below
     if (f.restart)
       v = read_field<T>(r.id(), name, q.i.size() * std::size_t(f.width));
     else
       v.assign(q.i.size() * std::size_t(f.width), T{});
   });
-  if (!h5::exists(r.id(), "pair_t_contact")) {
-    // A file from before the one torque per pair (it saved t_contact_i, t_contact_j): n x s from the saved
-    // normal and spring, the law's own product (kernels/contact.cpp), so the run goes on with the same bits.
-    q.t_contact.assign(q.i.size(), Vec3{});
-    for (std::size_t k = 0; k < q.i.size(); ++k)
-      if (q.contact[k]) q.t_contact[k] = cross(q.normal[k], q.spring[k]);
-  }
   for (int k = 0; k < 2; ++k) {
     const std::string s = std::to_string(k);
     w.walls.spring[k] = read_vec3(r.id(), "wall_spring" + s);
@@ -136,5 +128,6 @@ RestartData load_restart(const std::string& arg, World& w) {
   }
   return out;
 }
+
 
 }  // namespace densus

@@ -9,9 +9,8 @@ extern const System gather{
     {"pairs.list",
      "pairs.index",
      "pairs.f_contact",
-     "pairs.t_contact",
-     "pairs.gap",
-     "particles.radius",
+     "pairs.t_contact_i",
+     "pairs.t_contact_j",
      "walls.force",
      "walls.torque",
      {"pairs.f_lub_normal", lubricated},
@@ -23,9 +22,8 @@ extern const System gather{
     [](Context& c) {
       World& w = c.world;
       const Pairs& q = w.pairs;
-      const PairForceTerm terms[] = {{q.f_contact, {}, {}, q.t_contact, q.gap, w.p.radius},
-                                     {q.f_lub_normal, {}, {}},
-                                     {q.f_lub_shear, q.t_lub_i, q.t_lub_j}};
+      const PairForceTerm terms[] = {
+          {q.f_contact, q.t_contact_i, q.t_contact_j}, {q.f_lub_normal, {}, {}}, {q.f_lub_shear, q.t_lub_i, q.t_lub_j}};
       gather_forces(q.i, w.index, std::span(terms, c.settings.lubrication ? 3 : 1), w.walls, w.p.force, w.p.torque);
     },
 };

@@ -12,7 +12,7 @@ namespace densus::systems {
 extern const System lubrication{
     "lubrication",
     {"particles.vel", "particles.omega", "particles.radius", "particles.mass", "particles.inertia", "particles.body",
-     "particles.force", "particles.torque", "pairs.f_contact", "pairs.t_contact", "walls.force",
+     "particles.force", "particles.torque", "pairs.f_contact", "pairs.t_contact_i", "pairs.t_contact_j", "walls.force",
      "walls.torque", "clock", "pairs.list", "pairs.index", "pairs.branch", "pairs.gap", "pairs.edge", "pairs.lub_fn",
      "pairs.image_vx"},
     {"pairs.lub_fn", "pairs.f_lub_normal", "pairs.f_lub_shear", "pairs.t_lub_i", "pairs.t_lub_j", "pairs.lub_coef",
@@ -33,7 +33,7 @@ extern const System lubrication{
       // Maxwell films), warm-started from last step's totals (kernels/lubrication_implicit.hpp).
       const LubStepInput in{w.p.vel,    w.p.omega, w.p.force,   w.p.torque,
                             w.p.radius, w.p.mass,  w.p.inertia, w.p.body,
-                            w.index,    {q.f_contact, {}, {}, q.t_contact, q.gap, w.p.radius}, w.walls};
+                            w.index,    {q.f_contact, q.t_contact_i, q.t_contact_j}, w.walls};
       try {
         lubrication_step(lp, in, spans, w.lub_D, w.lub_work);
       } catch (const std::runtime_error& e) {

@@ -4,7 +4,6 @@
 // step used x(t_n), v(t_n - dt/2) and the plates at t_n; so do the rows. pair_export writes them after
 // the step. Row definitions: docs/pairs-format.md.
 #include "ecs/schedule.hpp"
-#include "kernels/contact.hpp"
 #include "kernels/stress.hpp"
 
 namespace densus::systems {
@@ -60,8 +59,8 @@ void take_rows(const World& w, PairRows& r, std::span<const Vec3> lub_vel, std::
     r.v_t.push_back(vt);
     r.v_n_lub.push_back(vn_lub);
     r.v_t_lub.push_back(vt_lub);
-    r.torque_i.push_back(contact_torque(q.t_contact[k], p.radius[a], h) + (q.lubricated ? q.t_lub_i[k] : Vec3{}));
-    r.torque_j.push_back(contact_torque(q.t_contact[k], p.radius[b], h) + (q.lubricated ? q.t_lub_j[k] : Vec3{}));
+    r.torque_i.push_back(q.t_contact_i[k] + (q.lubricated ? q.t_lub_i[k] : Vec3{}));
+    r.torque_j.push_back(q.t_contact_j[k] + (q.lubricated ? q.t_lub_j[k] : Vec3{}));
   }
   // Plate rows, in particle order as kernels/stress.cpp plate_virial sums them: a free sphere's plane
   // contacts (bottom, then top), a glued sphere's holding force.
@@ -117,7 +116,8 @@ std::vector<Access> pair_rows_reads() {
                                                 "pairs.image_vx",
                                                 "pairs.gap",
                                                 "pairs.contact",
-                                                "pairs.t_contact",
+                                                "pairs.t_contact_i",
+                                                "pairs.t_contact_j",
                                                 "particles.id",
                                                 "particles.pos",
                                                 "particles.vel",
