@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <optional>
+#include <span>
 #include <ctime>
 
 #include "ecs/io/snapshot.hpp"
@@ -75,7 +76,15 @@ SteadyState Simulation::mu_steady_state() const {
   const auto it = w_.obs.values.find("mu");
   if (it == w_.obs.values.end()) return {};
   // the target: the absolute one, or the relative one of the running window mean, whichever is larger
-  SteadyState st = steady_state(it->second, stopping_batches(set_.blocks), set_.target_mu_err);
+  // The row observed at the shear's first step (strain 0, mu = 0 before any shear stress builds up) is not a
+  // sample of the sheared state: a continued run whose transient is too short to be detected would average it in.
+  const std::span<const double> mu(it->second);
+  const auto st_it = w_.obs.values.find("strain");
+  std::size_t skip = 0;
+  if (st_it != w_.obs.values.end())
+    while (skip < mu.size() && skip < st_it->second.size() && st_it->second[skip] <= 0) ++skip;
+  SteadyState st = steady_state(mu.subspan(skip), stopping_batches(set_.blocks), set_.target_mu_err);
+  st.truncation.start += skip;  // an index into the whole series, as the summary reads it
   if (set_.target_mu_rel_err > 0 && !st.converged && st.truncation.detected && st.uncorrelated &&
       st.window.per_batch >= 5)
     st.converged = st.window.err <= set_.target_mu_rel_err * std::abs(st.window.mean);
