@@ -13,6 +13,7 @@
 #include "ecs/simulation.hpp"
 #include "kernels/guards.hpp"
 #include "tests/scratch.hpp"
+#include "tests/thrown.hpp"
 
 using namespace densus;
 namespace fs = std::filesystem;
@@ -109,13 +110,9 @@ TEST(GuardRun, RunawayKineticEnergyStopsTheRunAndNamesTheParticle) {
   Simulation sim(load_scene_text(text, "runaway.toml"), opt);
   sim.setup_particles();
   sim.world().p.vel[1].x = 50;
-  std::string what;
-  try {
-    sim.run();
-    FAIL() << "a runaway kinetic energy went unnoticed";
-  } catch (const GuardError& e) {
-    what = e.what();
-  }
+  const auto e = thrown<GuardError>([&] { sim.run(); });
+  ASSERT_TRUE(e) << "a runaway kinetic energy went unnoticed";
+  const std::string what = e->what();
   EXPECT_NE(what.find("shear step 2 "), std::string::npos) << what;
   EXPECT_NE(what.find("guard runaway kinetic energy"), std::string::npos) << what;
   EXPECT_NE(what.find("particle 1 carries"), std::string::npos) << what;

@@ -21,6 +21,7 @@
 #include "ecs/simulation.hpp"
 #include "kernels/guards.hpp"
 #include "tests/scratch.hpp"
+#include "tests/thrown.hpp"
 
 using namespace densus;
 namespace fs = std::filesystem;
@@ -120,14 +121,11 @@ TEST(GuardWarn, FilmCompressionAtSetUpNamesTheLubricationAsTheStressScale) {
   ASSERT_NE(at, std::string::npos);
   EXPECT_NEAR(std::strtod(w.c_str() + at + 10, nullptr), expect, 1e-5 * expect) << w;
   // a whole radius: refused before any preparation, naming the key
-  try {
-    setup(3.0);
-    FAIL() << "Iv = 3 (delta/a ~ 1.2) was accepted";
-  } catch (const SceneError& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("fluid.viscous_number"), std::string::npos) << m;
-    EXPECT_NE(m.find("refused"), std::string::npos) << m;
-  }
+  const auto refused = thrown<SceneError>([&] { setup(3.0); });
+  ASSERT_TRUE(refused) << "Iv = 3 (delta/a ~ 1.2) was accepted";
+  const std::string m = refused->what();
+  EXPECT_NE(m.find("fluid.viscous_number"), std::string::npos) << m;
+  EXPECT_NE(m.find("refused"), std::string::npos) << m;
 }
 
 // A confinement stopped by prepare.max_steps while the plate is still moving in: the message gives T_y in
@@ -139,13 +137,9 @@ TEST(GuardWarn, PreparationLimitMessageGivesTyInSignificantDigits) {
       "[prepare]\nmax_steps = 6000\n[output]\nprogress = false\n";
   Simulation sim(load_scene_text(text, "soft.toml"), RunOptions{});
   sim.setup_particles();
-  std::string m;
-  try {
-    sim.confine();
-    FAIL() << "prepared within 6000 steps: the test needs an unfinished confinement";
-  } catch (const RunError& e) {
-    m = e.what();
-  }
+  const auto e = thrown<RunError>([&] { sim.confine(); });
+  ASSERT_TRUE(e) << "prepared within 6000 steps: the test needs an unfinished confinement";
+  const std::string m = e->what();
   const World& w = sim.world();
   const double Ty = w.plates[1].force.y / (w.box.Lx * w.box.Lz);
   ASSERT_NE(Ty, 0.0) << "the plate should press on the packing at step 6000 (15 Pa, measured): " << m;
@@ -184,14 +178,10 @@ TEST(GuardWarn, PositiveFilmPowerInARunStopsItAndKeepsTheLastSnapshot) {
     hook.flipped_j = w.p.id[w.pairs.j[best]];
   };
   Simulation sim(load_scene_text(text, "lub.toml"), options(d));
-  std::string what;
-  try {
-    sim.run();
-    FAIL() << "a film doing positive work went unnoticed";
-  } catch (const GuardError& e) {
-    what = e.what();
-    EXPECT_EQ(e.guard, guard_name(GuardKind::lub_positive_power));
-  }
+  const auto e = thrown<GuardError>([&] { sim.run(); });
+  ASSERT_TRUE(e) << "a film doing positive work went unnoticed";
+  const std::string what = e->what();
+  EXPECT_EQ(e->guard, guard_name(GuardKind::lub_positive_power));
   ASSERT_GE(hook.flipped_i, 0);
   EXPECT_NE(what.find("shear step 20 "), std::string::npos) << what;
   EXPECT_NE(what.find("pair (" + std::to_string(hook.flipped_i) + ", " + std::to_string(hook.flipped_j) + ")"),
