@@ -30,68 +30,103 @@ using P = K::Point_3;
 // at 1e6 none was seen. The exact predicates keep such magnitudes safe; the geometry uses the planes.
 constexpr double kPlateRadius = 1e6;
 
-// The periodic identity of a cell's vertex: (particle, sx, sz, sy), plates after all particles.
-using VertexKey = std::tuple<int64_t, int, int, int>;
-
-VertexKey vertex_key(const TriMesh& m, int32_t v) {
-  const int64_t p = m.vertex_particle[std::size_t(v)];
-  return {p >= 0 ? p : int64_t(m.particles) - p, m.vertex_sx[std::size_t(v)], m.vertex_sz[std::size_t(v)],
-          m.vertex_sy[std::size_t(v)]};
+// The periodic identity of a vertex as one ordered integer: (particle, sx, sz, sy) in lexicographic order,
+// plates after all particles (shifts lie in [-4, 4]).
+uint64_t vertex_order(const TriMesh& m, std::size_t v) {
+  const int64_t p = m.vertex_particle[v];
+  const uint64_t q = uint64_t(p >= 0 ? p : int64_t(m.particles) - p);
+  return q * 729 + uint64_t(m.vertex_sx[v] + 4) * 81 + uint64_t(m.vertex_sz[v] + 4) * 9 + uint64_t(m.vertex_sy[v] + 4);
 }
 
-// Fills cell_twin / cell_sx / cell_sz / real_cells. The key of a cell is its sorted vertex keys with the
-// shifts taken relative to the smallest one: all images of one pore share it, and the smallest vertex
-// key's shift is the image's offset from the real pore (whose smallest key has shift zero).
-void find_twins(TriMesh& m) {
-  const std::size_t nc = m.cell_vertex.size();
-  using CellKey = std::array<int64_t, 4>;
-  std::vector<std::pair<CellKey, int32_t>> keys(nc);
-  m.cell_sx.assign(nc, 0);
-  m.cell_sz.assign(nc, 0);
-  m.cell_sy.assign(nc, 0);
+// Open-addressing table from a cell's periodic key to the real cell holding it (each real pore's key is
+// unique). Replaces a sort of every cell's key: a third of the build's own instructions went there.
+class TwinTable {
+ public:
+  using Key = std::array<uint64_t, 4>;
+  void reset(std::size_t n) {
+    std::size_t cap = 16;
+    while (cap < 2 * n) cap *= 2;
+    slot_.assign(cap, -1);
+  }
+  void insert(const std::vector<Key>& keys, int32_t c) {
+    for (std::size_t s = hash(keys[std::size_t(c)]);; ++s) {
+      int32_t& e = slot_[s & (slot_.size() - 1)];
+      if (e < 0) return void(e = c);
+    }
+  }
+  int32_t find(const std::vector<Key>& keys, const Key& k) const {
+    for (std::size_t s = hash(k);; ++s) {
+      const int32_t e = slot_[s & (slot_.size() - 1)];
+      if (e < 0 || keys[std::size_t(e)] == k) return e;
+    }
+  }
+
+ private:
+  static std::size_t hash(const Key& k) {
+    uint64_t x = 0x9e3779b97f4a7c15ull;
+    for (uint64_t v : k) x = (x ^ v) * 0xff51afd7ed558ccdull, x ^= x >> 32;
+    return std::size_t(x);
+  }
+  std::vector<int32_t> slot_;
+};
+
+// Fills cell_twin / cell_sx / cell_sz / real_cells. The key of a cell is its sorted vertex identities with
+// the shifts taken relative to the smallest one: all images of one pore share it, and the smallest vertex's
+// shift is the image's offset from the real pore (whose smallest vertex has shift zero).
+void find_twins(TriMesh& m, std::vector<uint64_t>& order, std::vector<TwinTable::Key>& keys, TwinTable& table) {
+  const std::size_t nc = m.cell_vertex.size(), nv = m.vertex_particle.size();
+  order.resize(nv);
+  for (std::size_t v = 0; v < nv; ++v) order[v] = vertex_order(m, v);
+  keys.resize(nc);
+  m.cell_sx.resize(nc);
+  m.cell_sz.resize(nc);
+  m.cell_sy.resize(nc);
+  std::size_t real = 0;
   for (std::size_t c = 0; c < nc; ++c) {
-    std::array<VertexKey, 4> vk;
-    for (int j = 0; j < 4; ++j) vk[std::size_t(j)] = vertex_key(m, m.cell_vertex[c][std::size_t(j)]);
-    std::sort(vk.begin(), vk.end());
-    const int sx = std::get<1>(vk[0]), sz = std::get<2>(vk[0]), sy = std::get<3>(vk[0]);
+    std::array<uint32_t, 4> v;
+    for (int j = 0; j < 4; ++j) v[std::size_t(j)] = uint32_t(m.cell_vertex[c][std::size_t(j)]);
+    std::sort(v.begin(), v.end(), [&](uint32_t a, uint32_t b) { return order[a] < order[b]; });
+    const int sx = m.vertex_sx[v[0]], sz = m.vertex_sz[v[0]], sy = m.vertex_sy[v[0]];
     m.cell_sx[c] = int8_t(sx);
     m.cell_sz[c] = int8_t(sz);
     m.cell_sy[c] = int8_t(sy);
-    CellKey key;
+    real += sx == 0 && sz == 0 && sy == 0;
     for (int j = 0; j < 4; ++j) {
-      const auto& [p, x, z, y] = vk[std::size_t(j)];
+      const std::size_t u = v[std::size_t(j)];
+      const uint64_t p = order[u] / 729;
       // Relative shifts lie in [-4, 4] (Lees-Edwards images' x periods are counted from the sheared image);
       // the plates are the same vertex in every image (no shift).
-      key[std::size_t(j)] =
-          p >= int64_t(m.particles) ? p * 729 : p * 729 + (x - sx + 4) * 81 + (y - sy + 4) * 9 + (z - sz + 4);
+      keys[c][std::size_t(j)] = p >= m.particles ? p * 729
+                                                 : p * 729 + uint64_t(m.vertex_sx[u] - sx + 4) * 81 +
+                                                       uint64_t(m.vertex_sy[u] - sy + 4) * 9 +
+                                                       uint64_t(m.vertex_sz[u] - sz + 4);
     }
-    keys[c] = {key, int32_t(c)};
   }
-  std::sort(keys.begin(), keys.end());
-  m.cell_twin.assign(nc, -1);
-  for (std::size_t a = 0; a < nc;) {
-    std::size_t b = a;
-    int32_t real = -1;
-    while (b < nc && keys[b].first == keys[a].first) {
-      const auto c = std::size_t(keys[b].second);
-      if (m.cell_sx[c] == 0 && m.cell_sz[c] == 0 && m.cell_sy[c] == 0) real = int32_t(c);
-      ++b;
-    }
-    for (std::size_t q = a; q < b; ++q) m.cell_twin[std::size_t(keys[q].second)] = real;
-    a = b;
-  }
+  table.reset(real);
   m.real_cells.clear();
+  for (std::size_t c = 0; c < nc; ++c)
+    if (m.cell_sx[c] == 0 && m.cell_sz[c] == 0 && m.cell_sy[c] == 0) {
+      table.insert(keys, int32_t(c));
+      m.real_cells.push_back(int32_t(c));
+    }
+  m.cell_twin.resize(nc);
+  for (std::size_t c = 0; c < nc; ++c) m.cell_twin[c] = table.find(keys, keys[c]);
   m.broken_facets = 0;
-  for (std::size_t c = 0; c < nc; ++c) {
-    if (m.cell_twin[c] != int32_t(c)) continue;
-    m.real_cells.push_back(int32_t(c));
-    for (int32_t nb : m.cell_neighbour[c]) m.broken_facets += nb < 0 || m.cell_twin[std::size_t(nb)] < 0;
-  }
+  for (int32_t c : m.real_cells)
+    for (int32_t nb : m.cell_neighbour[std::size_t(c)]) m.broken_facets += nb < 0 || m.cell_twin[std::size_t(nb)] < 0;
 }
 }  // namespace
 
+// The CGAL triangulation and the build's scratch arrays, kept between rebuilds (a rebuild every few tens of
+// steps otherwise paid for fresh pages: the kernel's page faults were 8 % of a build's time).
 struct Triangulation::Impl {
   Rt rt;
+  std::vector<WP> pts;
+  std::vector<P> bare;
+  std::vector<std::size_t> order;
+  std::vector<uint64_t> vertex_order;
+  std::vector<TwinTable::Key> keys;
+  TwinTable table;
 };
 
 Triangulation::Triangulation() : impl_(std::make_unique<Impl>()) {}
@@ -119,13 +154,19 @@ void Triangulation::build_with_margin(const Box& box, std::span<const Vec3> pos,
                                       double y_bottom, double y_top, double margin) {
   const std::size_t n = pos.size();
   TriMesh& m = mesh_;
-  m = TriMesh{};
+  for (auto* v : {&m.vertex_particle, &m.cell_twin, &m.real_cells}) v->clear();
+  for (auto* v : {&m.vertex_sx, &m.vertex_sz, &m.vertex_sy, &m.cell_sx, &m.cell_sz, &m.cell_sy}) v->clear();
+  m.vertex_pos.clear();
+  m.cell_vertex.clear();
+  m.cell_neighbour.clear();
+  m.hidden = m.broken_facets = 0;
   m.box = box;
   m.y_bottom = y_bottom;
   m.y_top = y_top;
   m.particles = n;
   m.margin = margin;
-  std::vector<WP> pts;
+  std::vector<WP>& pts = impl_->pts;
+  pts.clear();
   pts.reserve(n * 2 + 2);
   auto add = [&](Vec3 p, double w, int32_t particle, int sx, int sz, int sy = 0) {
     pts.emplace_back(P(p.x, p.y, p.z), w);
@@ -172,10 +213,11 @@ void Triangulation::build_with_margin(const Box& box, std::span<const Vec3> pos,
   }
 
   // Spatial sort (Hilbert order) of the point indices, then insertion located from the last cell.
-  std::vector<P> bare;
-  bare.reserve(pts.size());
+  std::vector<P>& bare = impl_->bare;
+  bare.clear();
   for (const auto& wp : pts) bare.push_back(wp.point());
-  std::vector<std::size_t> order(pts.size());
+  std::vector<std::size_t>& order = impl_->order;
+  order.resize(pts.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
   using Pmap = CGAL::Pointer_property_map<P>::const_type;
   CGAL::spatial_sort(order.begin(), order.end(),
@@ -203,35 +245,47 @@ void Triangulation::build_with_margin(const Box& box, std::span<const Vec3> pos,
       m.cell_neighbour[id][std::size_t(j)] = c->neighbor(j)->info();
     }
   }
-  find_twins(m);
+  find_twins(m, impl_->vertex_order, impl_->keys, impl_->table);
 }
 
 TriangulationEdges mesh_edges(const TriMesh& m) {
   TriangulationEdges out;
   out.vertices = m.vertex_particle.size();
-  std::vector<std::pair<uint32_t, uint32_t>> edges;
-  edges.reserve(m.particles * 8);
   // Every edge of a finite cell with at least one real sphere end: exactly the finite adjacency of the
-  // real vertices. Image-image edges are never needed (and near the outer hull not periodic).
-  for (const auto& cv : m.cell_vertex)
-    for (int a = 0; a < 4; ++a)
-      for (int b = a + 1; b < 4; ++b) {
-        const auto va = std::size_t(cv[std::size_t(a)]), vb = std::size_t(cv[std::size_t(b)]);
-        const int32_t pa = m.vertex_particle[va], pb = m.vertex_particle[vb];
-        if (pa < 0 || pb < 0) continue;  // sphere-plate edges: the glued layers carry the plates
-        const bool ra = m.vertex_sx[va] == 0 && m.vertex_sz[va] == 0 && m.vertex_sy[va] == 0;
-        const bool rb = m.vertex_sx[vb] == 0 && m.vertex_sz[vb] == 0 && m.vertex_sy[vb] == 0;
-        if (!ra && !rb) continue;
-        if (pa == pb) continue;  // a sphere and its own image (tiny boxes)
-        edges.emplace_back(uint32_t(std::min(pa, pb)), uint32_t(std::max(pa, pb)));
+  // real vertices. Image-image edges are never needed (and near the outer hull not periodic). An edge is
+  // met once per cell around it (about 5), so the visits are bucketed by their smaller particle (a counting
+  // sort) and each short bucket sorted and made unique: the same sorted list as one sort of every visit,
+  // which cost as much as a fifth of the build.
+  const std::size_t n = m.particles;
+  std::vector<uint32_t> start(n + 2, 0), visit;
+  auto each_edge = [&](auto&& f) {
+    for (const auto& cv : m.cell_vertex)
+      for (int a = 0; a < 4; ++a)
+        for (int b = a + 1; b < 4; ++b) {
+          const auto va = std::size_t(cv[std::size_t(a)]), vb = std::size_t(cv[std::size_t(b)]);
+          const int32_t pa = m.vertex_particle[va], pb = m.vertex_particle[vb];
+          if (pa < 0 || pb < 0) continue;  // sphere-plate edges: the glued layers carry the plates
+          const bool ra = m.vertex_sx[va] == 0 && m.vertex_sz[va] == 0 && m.vertex_sy[va] == 0;
+          const bool rb = m.vertex_sx[vb] == 0 && m.vertex_sz[vb] == 0 && m.vertex_sy[vb] == 0;
+          if (!ra && !rb) continue;
+          if (pa == pb) continue;  // a sphere and its own image (tiny boxes)
+          f(uint32_t(std::min(pa, pb)), uint32_t(std::max(pa, pb)));
+        }
+  };
+  each_edge([&](uint32_t a, uint32_t) { ++start[a + 2]; });
+  for (std::size_t k = 2; k < n + 2; ++k) start[k] += start[k - 1];
+  visit.resize(start[n + 1]);
+  each_edge([&](uint32_t a, uint32_t b) { visit[start[a + 1]++] = b; });
+  out.i.reserve(visit.size() / 4);
+  out.j.reserve(visit.size() / 4);
+  for (std::size_t a = 0; a < n; ++a) {
+    const auto first = visit.begin() + start[a], last = visit.begin() + start[a + 1];
+    std::sort(first, last);
+    for (auto q = first; q != last; ++q)
+      if (q == first || *q != *(q - 1)) {
+        out.i.push_back(uint32_t(a));
+        out.j.push_back(*q);
       }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  out.i.reserve(edges.size());
-  out.j.reserve(edges.size());
-  for (const auto& [a, b] : edges) {
-    out.i.push_back(a);
-    out.j.push_back(b);
   }
   return out;
 }
