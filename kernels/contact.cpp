@@ -30,13 +30,25 @@ struct LawOut {
 
 inline Vec3 select(bool c, const Vec3& a, const Vec3& b) { return {c ? a.x : b.x, c ? a.y : b.y, c ? a.z : b.z}; }
 
+// The unit normal l/|l| of branch l (d = |l|, S = a_i + a_j) as the law forms it: x = 1/(d S) is shared
+// with the pair stiffness. The pair loop stores no normal: the law rebuilds the last step's from the last
+// step's branch with this same expression, so it has the bits of the normal that step computed.
+struct UnitNormal {
+  Vec3 n;
+  double x;  // 1/(d S)
+};
+[[gnu::always_inline]] inline UnitNormal unit_normal(const Vec3& l, double d, double S) {
+  const double x = 1 / (d * S);
+  return {l * (x * S), x};
+}
+
 [[gnu::always_inline]] inline LawOut contact_law(const ContactParams& par, const LawIn& in) {
   const double ri = in.ri, rj = in.rj, d = in.d, h = in.h;
   const double S = ri + rj;
   const double eps = par.roughness * 0.5 * S;
-  const double x = 1 / (d * S);
-  const double inv_d = x * S;
-  const Vec3 n = in.l * inv_d;
+  const UnitNormal un = unit_normal(in.l, d, S);
+  const double x = un.x;
+  const Vec3 n = un.n;
   const double kn = par.kn_over_r * 2 * ri * rj * (x * d);
   const double fn = kn * (eps - h);
   const double bi = ri + 0.5 * h, bj = rj + 0.5 * h;
@@ -100,13 +112,15 @@ constexpr std::size_t prefetch_distance = 16, prefetch_min_pairs = 16384;
 struct Block {
   double lx[lanes], ly[lanes], lz[lanes], d[lanes], h[lanes], ri[lanes], rj[lanes];
   double dvx[lanes], dvy[lanes], dvz[lanes], wix[lanes], wiy[lanes], wiz[lanes], wjx[lanes], wjy[lanes], wjz[lanes];
-  double sx[lanes], sy[lanes], sz[lanes], nx[lanes], ny[lanes], nz[lanes], was[lanes];
+  double sx[lanes], sy[lanes], sz[lanes], lox[lanes], loy[lanes], loz[lanes], was[lanes];  // lo: last step's branch
   double fx[lanes], fy[lanes], fz[lanes], tix[lanes], tiy[lanes], tiz[lanes], tjx[lanes], tjy[lanes], tjz[lanes];
   double slip[lanes];
   uint32_t pair[lanes];
 };
 
-// The law over every lane (in place: spring and normal are overwritten with the new state). Compiled
+// The law over every lane (in place: the spring is overwritten with the new state). The last step's normal
+// comes from the last step's branch (unit_normal: its bits; a new contact's lane holds this step's branch,
+// whose normal the law discards). Compiled
 // for three instruction sets and chosen at load time by the CPU (GCC function multiversioning): 2, 4 or
 // 8 lanes per instruction. Every operation is an IEEE-rounded add, multiply, divide or square root, and
 // the file is compiled without contraction into fused multiply-adds (CMakeLists.txt), so all three give
@@ -120,12 +134,14 @@ struct Block {
 DENSUS_LAW_CLONES void law_block(const ContactParams& par_in, Block& b) {
   const ContactParams par = par_in;  // a local copy: no aliasing with the block for the vectoriser
   for (int q = 0; q < lanes; ++q) {
+    const Vec3 lo{b.lox[q], b.loy[q], b.loz[q]};
+    const Vec3 no = unit_normal(lo, std::sqrt(dot(lo, lo)), b.ri[q] + b.rj[q]).n;
     const LawIn in{{b.lx[q], b.ly[q], b.lz[q]},
                    {b.dvx[q], b.dvy[q], b.dvz[q]},
                    {b.wix[q], b.wiy[q], b.wiz[q]},
                    {b.wjx[q], b.wjy[q], b.wjz[q]},
                    {b.sx[q], b.sy[q], b.sz[q]},
-                   {b.nx[q], b.ny[q], b.nz[q]},
+                   no,
                    b.d[q],
                    b.h[q],
                    b.ri[q],
@@ -133,7 +149,6 @@ DENSUS_LAW_CLONES void law_block(const ContactParams& par_in, Block& b) {
                    b.was[q] != 0};
     const LawOut o = contact_law(par, in);
     b.sx[q] = o.spring.x, b.sy[q] = o.spring.y, b.sz[q] = o.spring.z;
-    b.nx[q] = o.normal.x, b.ny[q] = o.normal.y, b.nz[q] = o.normal.z;
     b.fx[q] = o.f.x, b.fy[q] = o.f.y, b.fz[q] = o.f.z;
     b.tix[q] = o.ti.x, b.tiy[q] = o.ti.y, b.tiz[q] = o.ti.z;
     b.tjx[q] = o.tj.x, b.tjy[q] = o.tj.y, b.tjz[q] = o.tj.z;
@@ -150,7 +165,7 @@ struct PairArrays {
   const double* radius;
   const uint8_t* body;
   const uint32_t *i, *j;
-  Vec3 *spring, *normal, *branch, *force, *torque_i, *torque_j;
+  Vec3 *spring, *branch, *force, *torque_i, *torque_j;
   double *gap, *image_vx, *slip_work;  // slip_work: null when not recorded
   uint8_t* contact;
   bool prefetch;  // the list is long enough for the prefetch to pay (prefetch_min_pairs)
@@ -159,13 +174,12 @@ struct PairArrays {
 // The block's results to their pairs (the first `used` lanes). The arrays come by value and are read into
 // locals, so the flag stores (uint8_t may alias anything) do not force a reload of every pointer.
 void scatter(const Block& b, int used, const PairArrays a) {
-  Vec3 *spring = a.spring, *normal = a.normal, *force = a.force, *ti = a.torque_i, *tj = a.torque_j;
+  Vec3 *spring = a.spring, *force = a.force, *ti = a.torque_i, *tj = a.torque_j;
   double* slip_work = a.slip_work;
   uint8_t* contact = a.contact;
   for (int q = 0; q < used; ++q) {
     const uint32_t k = b.pair[q];
     spring[k] = {b.sx[q], b.sy[q], b.sz[q]};
-    normal[k] = {b.nx[q], b.ny[q], b.nz[q]};
     force[k] = {b.fx[q], b.fy[q], b.fz[q]};
     ti[k] = {b.tix[q], b.tiy[q], b.tiz[q]};
     tj[k] = {b.tjx[q], b.tjy[q], b.tjz[q]};
@@ -191,7 +205,6 @@ void contact_chunk(const Box box, const ContactParams par, const PairArrays a, s
     }
     const Vec3 raw = a.pos[pj] - a.pos[pi];
     const Vec3 l = box.min_image(raw);
-    a.branch[k] = l;
     const double ri = a.radius[pi], rj = a.radius[pj];
     const double d = std::sqrt(dot(l, l));
     const double h = d - ri - rj;
@@ -213,7 +226,8 @@ void contact_chunk(const Box box, const ContactParams par, const PairArrays a, s
       put(b.wix, b.wiy, b.wiz, q, a.omega[pi]);
       put(b.wjx, b.wjy, b.wjz, q, a.omega[pj]);
       put(b.sx, b.sy, b.sz, q, a.spring[k]);
-      put(b.nx, b.ny, b.nz, q, a.normal[k]);
+      put(b.lox, b.loy, b.loz, q, was ? a.branch[k] : l);  // read before this step's branch overwrites it
+      a.branch[k] = l;
       b.d[q] = d, b.h[q] = h, b.ri[q] = ri, b.rj[q] = rj, b.was[q] = was;
       b.pair[q] = uint32_t(k);
       if (used == lanes) {
@@ -223,6 +237,7 @@ void contact_chunk(const Box box, const ContactParams par, const PairArrays a, s
       }
       continue;
     }
+    a.branch[k] = l;
     double slip = 0;
     if (was) {
       // The contact opened (or both spheres were glued to one plate): the spring's stored energy is lost.
@@ -267,7 +282,7 @@ void contact_forces(const Box& box, const ContactParams& par, std::span<const Ve
                      omega.data(),      radius.data(),
                      body.data(),       p.i.data(),
                      p.j.data(),        p.spring.data(),
-                     p.normal.data(),   p.branch.data(),
+                     p.branch.data(),
                      p.force.data(),    p.torque_i.data(),
                      p.torque_j.data(), p.gap.data(),
                      p.image_vx.data(), p.slip_work.empty() ? nullptr : p.slip_work.data(),

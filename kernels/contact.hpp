@@ -22,7 +22,7 @@ struct ContactParams {
 
 struct ContactPairSpans {
   std::span<const uint32_t> i, j;
-  std::span<Vec3> spring, normal, branch;
+  std::span<Vec3> spring, branch;  // the branch is also the state the last step's normal is rebuilt from
   std::span<double> gap;
   std::span<Vec3> force, torque_i, torque_j;
   std::span<uint8_t> contact;
@@ -31,7 +31,7 @@ struct ContactPairSpans {
 };
 
 inline ContactPairSpans contact_spans(Pairs& p) {
-  return {p.i, p.j, p.spring, p.normal, p.branch, p.gap, p.f_contact, p.t_contact_i, p.t_contact_j, p.contact,
+  return {p.i, p.j, p.spring, p.branch, p.gap, p.f_contact, p.t_contact_i, p.t_contact_j, p.contact,
           p.image_vx, p.slip_work};
 }
 
