@@ -189,12 +189,16 @@ void scatter(const Block& b, int used, const PairArrays a) {
 }
 
 // Pairs [begin, end): the branch, gap and opening of every pair here; the law of the touching ones in blocks.
-void contact_chunk(const Box box, const ContactParams par, const PairArrays a, std::size_t begin, std::size_t end) {
+// Sheared: the Lees-Edwards cell. The plate cell's loop is compiled apart with Ly = 0 known, so its
+// minimum image and pair loop carry none of the sheared images' work (fewer instructions per pair).
+template <bool Sheared>
+void contact_chunk(Box box, const ContactParams par, const PairArrays a, std::size_t begin, std::size_t end) {
+  if constexpr (!Sheared) box.Ly = 0;  // it is 0 already (sheared() is Ly > 0): now the compiler knows it
   Block b{};
   for (int q = 0; q < lanes; ++q) b.d[q] = b.ri[q] = b.rj[q] = 1;  // no 1/0 in a lane never filled
   int used = 0;
   const double half_roughness = par.roughness * 0.5;  // eps = roughness 0.5 (a_i + a_j), as in contact_law
-  const bool sheared = box.sheared();
+  constexpr bool sheared = Sheared;
   for (std::size_t k = begin; k < end; ++k) {
     const uint32_t pi = a.i[k], pj = a.j[k];
     if (a.prefetch && k + prefetch_distance < end) {  // j's rows are scattered (i's are sequential): ask for them early
@@ -211,7 +215,7 @@ void contact_chunk(const Box box, const ContactParams par, const PairArrays a, s
     a.gap[k] = h;
     const bool was = a.contact[k] != 0;
     double jump = 0;
-    if (sheared) {  // Lees-Edwards: j's image moves with the sheared cell it lies in
+    if constexpr (sheared) {  // Lees-Edwards: j's image moves with the sheared cell it lies in
       jump = box.image_vx(raw);
       a.image_vx[k] = jump;
     }
@@ -220,7 +224,7 @@ void contact_chunk(const Box box, const ContactParams par, const PairArrays a, s
     if (!glued && h < half_roughness * (ri + rj)) {
       const int q = used++;
       Vec3 dv = a.vel[pj] - a.vel[pi];
-      if (sheared) dv.x += jump;
+      if constexpr (sheared) dv.x += jump;
       put(b.lx, b.ly, b.lz, q, l);
       put(b.dvx, b.dvy, b.dvz, q, dv);
       put(b.wix, b.wiy, b.wiz, q, a.omega[pi]);
@@ -288,7 +292,12 @@ void contact_forces(const Box& box, const ContactParams& par, std::span<const Ve
                      p.image_vx.data(), p.slip_work.empty() ? nullptr : p.slip_work.data(),
                      p.contact.data(),  p.i.size() >= prefetch_min_pairs};
   parallel_ranges(p.i.size(), pair_grain_for(p.i.size()),
-                  [&](std::size_t begin, std::size_t end) { contact_chunk(box, par, a, begin, end); });
+                  [&](std::size_t begin, std::size_t end) {
+                    if (box.sheared())
+                      contact_chunk<true>(box, par, a, begin, end);
+                    else
+                      contact_chunk<false>(box, par, a, begin, end);
+                  });
 }
 
 }  // namespace densus
