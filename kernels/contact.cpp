@@ -190,8 +190,9 @@ void scatter(const Block& b, int used, const PairArrays a) {
 
 // Pairs [begin, end): the branch, gap and opening of every pair here; the law of the touching ones in blocks.
 // Sheared: the Lees-Edwards cell. The plate cell's loop is compiled apart with Ly = 0 known, so its
-// minimum image and pair loop carry none of the sheared images' work (fewer instructions per pair).
-template <bool Sheared>
+// minimum image and pair loop carry none of the sheared images' work (fewer instructions per pair);
+// likewise the loop without the prefetch (short lists).
+template <bool Sheared, bool Prefetch>
 void contact_chunk(Box box, const ContactParams par, const PairArrays a, std::size_t begin, std::size_t end) {
   if constexpr (!Sheared) box.Ly = 0;  // it is 0 already (sheared() is Ly > 0): now the compiler knows it
   Block b{};
@@ -201,7 +202,7 @@ void contact_chunk(Box box, const ContactParams par, const PairArrays a, std::si
   constexpr bool sheared = Sheared;
   for (std::size_t k = begin; k < end; ++k) {
     const uint32_t pi = a.i[k], pj = a.j[k];
-    if (a.prefetch && k + prefetch_distance < end) {  // j's rows are scattered (i's are sequential): ask for them early
+    if (Prefetch && k + prefetch_distance < end) {  // j's rows are scattered (i's are sequential): ask for them early
       const uint32_t pf = a.j[k + prefetch_distance];
       __builtin_prefetch(a.pos + pf);
       __builtin_prefetch(a.vel + pf);
@@ -248,7 +249,8 @@ void contact_chunk(Box box, const ContactParams par, const PairArrays a, std::si
       const double ks = par.ks_ratio * pair_stiffness(par.kn_over_r, ri, rj);
       if (ks > 0) slip = dot(a.spring[k], a.spring[k]) / (2 * ks);
       a.contact[k] = 0;
-      a.spring[k] = a.force[k] = a.torque_i[k] = a.torque_j[k] = {};
+      const Vec3 zero{};  // four plain stores (a chained assignment reloads each value through the aliasing stores)
+      a.spring[k] = zero, a.force[k] = zero, a.torque_i[k] = zero, a.torque_j[k] = zero;
     }
     if (a.slip_work) a.slip_work[k] = slip;
   }
@@ -294,9 +296,11 @@ void contact_forces(const Box& box, const ContactParams& par, std::span<const Ve
   parallel_ranges(p.i.size(), pair_grain_for(p.i.size()),
                   [&](std::size_t begin, std::size_t end) {
                     if (box.sheared())
-                      contact_chunk<true>(box, par, a, begin, end);
+                      contact_chunk<true, true>(box, par, a, begin, end);  // no need to tune the sheared cell twice
+                    else if (a.prefetch)
+                      contact_chunk<false, true>(box, par, a, begin, end);
                     else
-                      contact_chunk<false>(box, par, a, begin, end);
+                      contact_chunk<false, false>(box, par, a, begin, end);
                   });
 }
 
