@@ -71,10 +71,10 @@ void contact_bench(benchmark::State& state, bool morton) {
   for (auto _ : state)
     contact_forces(w.box, par, w.p.pos, w.p.vel, w.p.omega, w.p.radius, w.p.body, contact_spans(w.pairs));
   const double P = double(w.pairs.size()), C = contacts(w.pairs);
-  // every pair: i, j, contact flag, two positions, radii, bodies read; branch and gap written;
-  // pairs in contact also: two velocities and spins, spring and normal read, and written with the force
-  // and both torques
-  report(state, P, "pair", P * (8 + 1 + 48 + 16 + 2 + 24 + 8) + C * (96 + 48 + 5 * 24 + 1));
+  // every pair: i, j, contact flag, two positions, radii, bodies read; branch, gap and slip work written;
+  // pairs in contact also: two velocities and spins, spring and last branch read (the last normal is
+  // rebuilt from it), spring written with the force and both torques
+  report(state, P, "pair", P * (8 + 1 + 48 + 16 + 2 + 24 + 8 + 8) + C * (96 + 48 + 4 * 24 + 1));
   state.counters["contacts_per_pair"] = C / P;
 }
 void BM_Contact(benchmark::State& state) { contact_bench(state, false); }

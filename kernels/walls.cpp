@@ -6,7 +6,10 @@ namespace densus {
 
 // Most spheres touch neither plate: for them only the gap is written, and the spring, force and
 // torque are zeroed once, when the contact ends (a sphere away from the plates already holds zeros),
-// instead of 3 x 24 bytes per plate per step.
+// instead of 3 x 24 bytes per plate per step. Nor are its spring and force read: a sphere whose last gap
+// was at least eps holds zeros (this loop zeroed them when it saw that gap, and the reorder, the restart and
+// the shear start carry gap and state together), so only a last gap under eps asks whether a contact ended;
+// the slip work of the step a contact ended is cleared the step after (slip != 0).
 void wall_forces(const ContactParams& par, const Plate plates[2], std::span<const Vec3> pos, std::span<const Vec3> vel,
                  std::span<const Vec3> omega, std::span<const double> radius, std::span<const uint8_t> body,
                  WallContacts& walls) {
@@ -27,11 +30,12 @@ void wall_forces(const ContactParams& par, const Plate plates[2], std::span<cons
         const double r = radius[k];
         const double h = w == 0 ? pos[k].y - yp - r : yp - pos[k].y - r;
         const double eps = par.roughness * r;
+        const bool near = gap[k] < eps;  // the last step's gap: spring and force may be nonzero only then
         gap[k] = h;
         const double kn = par.kn_over_r * 2 * r;
         const double ks = par.ks_ratio * kn;
         if (body[k] != uint8_t(Body::free) || h >= eps) {
-          if (!(spring[k] == Vec3{}) || !(force[k] == Vec3{}) || slip[k] != 0) {
+          if ((near && (!(spring[k] == Vec3{}) || !(force[k] == Vec3{}))) || slip[k] != 0) {
             // the contact opened: its spring's stored energy is lost (energy budget, kernels/energy.hpp)
             slip[k] = ks > 0 ? norm2(spring[k]) / (2 * ks) : 0;
             spring[k] = force[k] = torque[k] = {};
