@@ -86,7 +86,12 @@ void BM_Walls(benchmark::State& state) {
   const ContactParams par = contact_params(w);
   for (auto _ : state) wall_forces(par, w.plates, w.p.pos, w.p.vel, w.p.omega, w.p.radius, w.p.body, w.walls);
   const double N = double(w.p.size());
-  report(state, N, "particle", N * (24 + 8 + 1 + 2 * (8 + 24 + 24)));
+  // every sphere: position, radius, body read; per plate its gap (read and written) and slip work read;
+  // a sphere whose gap is under eps also: spring and force read, spring, force, torque and slip written
+  double near = 0;
+  for (int s = 0; s < 2; ++s)
+    for (std::size_t k = 0; k < w.p.size(); ++k) near += w.walls.gap[s][k] < par.roughness * w.p.radius[k];
+  report(state, N, "particle", N * (24 + 8 + 1 + 2 * (8 + 8)) + near * (48 + 3 * 24 + 8));
 }
 
 void gather_bench(benchmark::State& state, bool morton) {
