@@ -168,7 +168,7 @@ struct PairArrays {
   Vec3 *spring, *branch, *force, *torque_i, *torque_j;
   double *gap, *image_vx, *slip_work;  // slip_work: null when not recorded
   uint8_t* contact;
-  bool prefetch;  // the list is long enough for the prefetch to pay (prefetch_min_pairs)
+  bool prefetch;  // the list is long enough for the prefetch to pay (prefetch_min_pairs): selects the loop
 };
 
 // The block's results to their pairs (the first `used` lanes). The arrays come by value and are read into
@@ -296,11 +296,11 @@ void contact_forces(const Box& box, const ContactParams& par, std::span<const Ve
   parallel_ranges(p.i.size(), pair_grain_for(p.i.size()),
                   [&](std::size_t begin, std::size_t end) {
                     if (box.sheared())
-                      contact_chunk<true, true>(box, par, a, begin, end);  // no need to tune the sheared cell twice
-                    else if (a.prefetch)
-                      contact_chunk<false, true>(box, par, a, begin, end);
+                      a.prefetch ? contact_chunk<true, true>(box, par, a, begin, end)
+                                 : contact_chunk<true, false>(box, par, a, begin, end);
                     else
-                      contact_chunk<false, false>(box, par, a, begin, end);
+                      a.prefetch ? contact_chunk<false, true>(box, par, a, begin, end)
+                                 : contact_chunk<false, false>(box, par, a, begin, end);
                   });
 }
 
