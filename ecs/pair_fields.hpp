@@ -12,7 +12,7 @@
 
 #define DENSUS_PAIR_FIELDS(X)                                                                                   \
   X(spring, Vec3, 1, true, false, true, false, "tangential contact force on i (incremental, objective)")        \
-  X(branch, Vec3, 1, true, true, true, false, "l = x_j - x_i (minimum image); the contact's last normal is l/|l|") \
+  X(branch, Vec3, 1, true, true, true, false, "l = x_j - x_i (minimum image); last normal l/|l|")               \
   X(gap, double, 1, true, true, true, false, "surface gap h")                                                   \
   X(f_contact, Vec3, 1, true, true, true, false, "contact force on i")                                          \
   X(t_contact_i, Vec3, 1, true, false, true, false, "contact torque on i")                                      \

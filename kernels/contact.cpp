@@ -284,24 +284,31 @@ void ContactEvaluator::operator()(const Vec3& l, double ri, double rj, const Vec
 void contact_forces(const Box& box, const ContactParams& par, std::span<const Vec3> pos, std::span<const Vec3> vel,
                     std::span<const Vec3> omega, std::span<const double> radius, std::span<const uint8_t> body,
                     const ContactPairSpans& p) {
-  const PairArrays a{pos.data(),        vel.data(),
-                     omega.data(),      radius.data(),
-                     body.data(),       p.i.data(),
-                     p.j.data(),        p.spring.data(),
+  const PairArrays a{pos.data(),
+                     vel.data(),
+                     omega.data(),
+                     radius.data(),
+                     body.data(),
+                     p.i.data(),
+                     p.j.data(),
+                     p.spring.data(),
                      p.branch.data(),
-                     p.force.data(),    p.torque_i.data(),
-                     p.torque_j.data(), p.gap.data(),
-                     p.image_vx.data(), p.slip_work.empty() ? nullptr : p.slip_work.data(),
-                     p.contact.data(),  p.i.size() >= prefetch_min_pairs};
-  parallel_ranges(p.i.size(), pair_grain_for(p.i.size()),
-                  [&](std::size_t begin, std::size_t end) {
-                    if (box.sheared())
-                      a.prefetch ? contact_chunk<true, true>(box, par, a, begin, end)
-                                 : contact_chunk<true, false>(box, par, a, begin, end);
-                    else
-                      a.prefetch ? contact_chunk<false, true>(box, par, a, begin, end)
-                                 : contact_chunk<false, false>(box, par, a, begin, end);
-                  });
+                     p.force.data(),
+                     p.torque_i.data(),
+                     p.torque_j.data(),
+                     p.gap.data(),
+                     p.image_vx.data(),
+                     p.slip_work.empty() ? nullptr : p.slip_work.data(),
+                     p.contact.data(),
+                     p.i.size() >= prefetch_min_pairs};
+  parallel_ranges(p.i.size(), pair_grain_for(p.i.size()), [&](std::size_t begin, std::size_t end) {
+    if (box.sheared())
+      a.prefetch ? contact_chunk<true, true>(box, par, a, begin, end)
+                 : contact_chunk<true, false>(box, par, a, begin, end);
+    else
+      a.prefetch ? contact_chunk<false, true>(box, par, a, begin, end)
+                 : contact_chunk<false, false>(box, par, a, begin, end);
+  });
 }
 
 }  // namespace densus

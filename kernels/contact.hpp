@@ -31,8 +31,8 @@ struct ContactPairSpans {
 };
 
 inline ContactPairSpans contact_spans(Pairs& p) {
-  return {p.i, p.j, p.spring, p.branch, p.gap, p.f_contact, p.t_contact_i, p.t_contact_j, p.contact,
-          p.image_vx, p.slip_work};
+  return {p.i,           p.j,           p.spring,  p.branch,   p.gap,      p.f_contact,
+          p.t_contact_i, p.t_contact_j, p.contact, p.image_vx, p.slip_work};
 }
 
 inline double pair_stiffness(double kn_over_r, double ri, double rj) { return kn_over_r * 2 * ri * rj / (ri + rj); }

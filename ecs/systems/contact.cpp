@@ -9,9 +9,9 @@ extern const System contact{
     "contact",
     {"particles.pos", "particles.vel", "particles.omega", "particles.radius", "particles.body", "box", "plates",
      "clock", "pairs.list", "pairs.spring", "walls.spring"},
-    {"pairs.spring", "pairs.branch", "pairs.gap", "pairs.f_contact", "pairs.t_contact_i",
-     "pairs.t_contact_j", "pairs.contact", "pairs.image_vx", "pairs.slip_work", "walls.spring", "walls.force",
-     "walls.torque", "walls.gap", "walls.slip"},
+    {"pairs.spring", "pairs.branch", "pairs.gap", "pairs.f_contact", "pairs.t_contact_i", "pairs.t_contact_j",
+     "pairs.contact", "pairs.image_vx", "pairs.slip_work", "walls.spring", "walls.force", "walls.torque", "walls.gap",
+     "walls.slip"},
     always,
     [](Context& c) {
       World& w = c.world;
