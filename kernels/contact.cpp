@@ -30,13 +30,25 @@ struct LawOut {
 
 inline Vec3 select(bool c, const Vec3& a, const Vec3& b) { return {c ? a.x : b.x, c ? a.y : b.y, c ? a.z : b.z}; }
 
+// The unit normal l/|l| of branch l (d = |l|, S = a_i + a_j) as the law forms it: x = 1/(d S) is shared
+// with the pair stiffness. The pair loop stores no normal: the law rebuilds the last step's from the last
+// step's branch with this same expression, so it has the bits of the normal that step computed.
+struct UnitNormal {
+  Vec3 n;
+  double x;  // 1/(d S)
+};
+[[gnu::always_inline]] inline UnitNormal unit_normal(const Vec3& l, double d, double S) {
+  const double x = 1 / (d * S);
+  return {l * (x * S), x};
+}
+
 [[gnu::always_inline]] inline LawOut contact_law(const ContactParams& par, const LawIn& in) {
   const double ri = in.ri, rj = in.rj, d = in.d, h = in.h;
   const double S = ri + rj;
   const double eps = par.roughness * 0.5 * S;
-  const double x = 1 / (d * S);
-  const double inv_d = x * S;
-  const Vec3 n = in.l * inv_d;
+  const UnitNormal un = unit_normal(in.l, d, S);
+  const double x = un.x;
+  const Vec3 n = un.n;
   const double kn = par.kn_over_r * 2 * ri * rj * (x * d);
   const double fn = kn * (eps - h);
   const double bi = ri + 0.5 * h, bj = rj + 0.5 * h;
@@ -100,13 +112,15 @@ constexpr std::size_t prefetch_distance = 16, prefetch_min_pairs = 16384;
 struct Block {
   double lx[lanes], ly[lanes], lz[lanes], d[lanes], h[lanes], ri[lanes], rj[lanes];
   double dvx[lanes], dvy[lanes], dvz[lanes], wix[lanes], wiy[lanes], wiz[lanes], wjx[lanes], wjy[lanes], wjz[lanes];
-  double sx[lanes], sy[lanes], sz[lanes], nx[lanes], ny[lanes], nz[lanes], was[lanes];
+  double sx[lanes], sy[lanes], sz[lanes], lox[lanes], loy[lanes], loz[lanes], was[lanes];  // lo: last step's branch
   double fx[lanes], fy[lanes], fz[lanes], tix[lanes], tiy[lanes], tiz[lanes], tjx[lanes], tjy[lanes], tjz[lanes];
   double slip[lanes];
   uint32_t pair[lanes];
 };
 
-// The law over every lane (in place: spring and normal are overwritten with the new state). Compiled
+// The law over every lane (in place: the spring is overwritten with the new state). The last step's normal
+// comes from the last step's branch (unit_normal: its bits; a new contact's lane holds this step's branch,
+// whose normal the law discards). Compiled
 // for three instruction sets and chosen at load time by the CPU (GCC function multiversioning): 2, 4 or
 // 8 lanes per instruction. Every operation is an IEEE-rounded add, multiply, divide or square root, and
 // the file is compiled without contraction into fused multiply-adds (CMakeLists.txt), so all three give
@@ -120,12 +134,14 @@ struct Block {
 DENSUS_LAW_CLONES void law_block(const ContactParams& par_in, Block& b) {
   const ContactParams par = par_in;  // a local copy: no aliasing with the block for the vectoriser
   for (int q = 0; q < lanes; ++q) {
+    const Vec3 lo{b.lox[q], b.loy[q], b.loz[q]};
+    const Vec3 no = unit_normal(lo, std::sqrt(dot(lo, lo)), b.ri[q] + b.rj[q]).n;
     const LawIn in{{b.lx[q], b.ly[q], b.lz[q]},
                    {b.dvx[q], b.dvy[q], b.dvz[q]},
                    {b.wix[q], b.wiy[q], b.wiz[q]},
                    {b.wjx[q], b.wjy[q], b.wjz[q]},
                    {b.sx[q], b.sy[q], b.sz[q]},
-                   {b.nx[q], b.ny[q], b.nz[q]},
+                   no,
                    b.d[q],
                    b.h[q],
                    b.ri[q],
@@ -133,7 +149,6 @@ DENSUS_LAW_CLONES void law_block(const ContactParams& par_in, Block& b) {
                    b.was[q] != 0};
     const LawOut o = contact_law(par, in);
     b.sx[q] = o.spring.x, b.sy[q] = o.spring.y, b.sz[q] = o.spring.z;
-    b.nx[q] = o.normal.x, b.ny[q] = o.normal.y, b.nz[q] = o.normal.z;
     b.fx[q] = o.f.x, b.fy[q] = o.f.y, b.fz[q] = o.f.z;
     b.tix[q] = o.ti.x, b.tiy[q] = o.ti.y, b.tiz[q] = o.ti.z;
     b.tjx[q] = o.tj.x, b.tjy[q] = o.tj.y, b.tjz[q] = o.tj.z;
@@ -150,22 +165,21 @@ struct PairArrays {
   const double* radius;
   const uint8_t* body;
   const uint32_t *i, *j;
-  Vec3 *spring, *normal, *branch, *force, *torque_i, *torque_j;
+  Vec3 *spring, *branch, *force, *torque_i, *torque_j;
   double *gap, *image_vx, *slip_work;  // slip_work: null when not recorded
   uint8_t* contact;
-  bool prefetch;  // the list is long enough for the prefetch to pay (prefetch_min_pairs)
+  bool prefetch;  // the list is long enough for the prefetch to pay (prefetch_min_pairs): selects the loop
 };
 
 // The block's results to their pairs (the first `used` lanes). The arrays come by value and are read into
 // locals, so the flag stores (uint8_t may alias anything) do not force a reload of every pointer.
 void scatter(const Block& b, int used, const PairArrays a) {
-  Vec3 *spring = a.spring, *normal = a.normal, *force = a.force, *ti = a.torque_i, *tj = a.torque_j;
+  Vec3 *spring = a.spring, *force = a.force, *ti = a.torque_i, *tj = a.torque_j;
   double* slip_work = a.slip_work;
   uint8_t* contact = a.contact;
   for (int q = 0; q < used; ++q) {
     const uint32_t k = b.pair[q];
     spring[k] = {b.sx[q], b.sy[q], b.sz[q]};
-    normal[k] = {b.nx[q], b.ny[q], b.nz[q]};
     force[k] = {b.fx[q], b.fy[q], b.fz[q]};
     ti[k] = {b.tix[q], b.tiy[q], b.tiz[q]};
     tj[k] = {b.tjx[q], b.tjy[q], b.tjz[q]};
@@ -175,15 +189,20 @@ void scatter(const Block& b, int used, const PairArrays a) {
 }
 
 // Pairs [begin, end): the branch, gap and opening of every pair here; the law of the touching ones in blocks.
-void contact_chunk(const Box box, const ContactParams par, const PairArrays a, std::size_t begin, std::size_t end) {
+// Sheared: the Lees-Edwards cell. The plate cell's loop is compiled apart with Ly = 0 known, so its
+// minimum image and pair loop carry none of the sheared images' work (fewer instructions per pair);
+// likewise the loop without the prefetch (short lists).
+template <bool Sheared, bool Prefetch>
+void contact_chunk(Box box, const ContactParams par, const PairArrays a, std::size_t begin, std::size_t end) {
+  if constexpr (!Sheared) box.Ly = 0;  // it is 0 already (sheared() is Ly > 0): now the compiler knows it
   Block b{};
   for (int q = 0; q < lanes; ++q) b.d[q] = b.ri[q] = b.rj[q] = 1;  // no 1/0 in a lane never filled
   int used = 0;
   const double half_roughness = par.roughness * 0.5;  // eps = roughness 0.5 (a_i + a_j), as in contact_law
-  const bool sheared = box.sheared();
+  constexpr bool sheared = Sheared;
   for (std::size_t k = begin; k < end; ++k) {
     const uint32_t pi = a.i[k], pj = a.j[k];
-    if (a.prefetch && k + prefetch_distance < end) {  // j's rows are scattered (i's are sequential): ask for them early
+    if (Prefetch && k + prefetch_distance < end) {  // j's rows are scattered (i's are sequential): ask for them early
       const uint32_t pf = a.j[k + prefetch_distance];
       __builtin_prefetch(a.pos + pf);
       __builtin_prefetch(a.vel + pf);
@@ -191,14 +210,13 @@ void contact_chunk(const Box box, const ContactParams par, const PairArrays a, s
     }
     const Vec3 raw = a.pos[pj] - a.pos[pi];
     const Vec3 l = box.min_image(raw);
-    a.branch[k] = l;
     const double ri = a.radius[pi], rj = a.radius[pj];
     const double d = std::sqrt(dot(l, l));
     const double h = d - ri - rj;
     a.gap[k] = h;
     const bool was = a.contact[k] != 0;
     double jump = 0;
-    if (sheared) {  // Lees-Edwards: j's image moves with the sheared cell it lies in
+    if constexpr (sheared) {  // Lees-Edwards: j's image moves with the sheared cell it lies in
       jump = box.image_vx(raw);
       a.image_vx[k] = jump;
     }
@@ -207,13 +225,14 @@ void contact_chunk(const Box box, const ContactParams par, const PairArrays a, s
     if (!glued && h < half_roughness * (ri + rj)) {
       const int q = used++;
       Vec3 dv = a.vel[pj] - a.vel[pi];
-      if (sheared) dv.x += jump;
+      if constexpr (sheared) dv.x += jump;
       put(b.lx, b.ly, b.lz, q, l);
       put(b.dvx, b.dvy, b.dvz, q, dv);
       put(b.wix, b.wiy, b.wiz, q, a.omega[pi]);
       put(b.wjx, b.wjy, b.wjz, q, a.omega[pj]);
       put(b.sx, b.sy, b.sz, q, a.spring[k]);
-      put(b.nx, b.ny, b.nz, q, a.normal[k]);
+      put(b.lox, b.loy, b.loz, q, was ? a.branch[k] : l);  // read before this step's branch overwrites it
+      a.branch[k] = l;
       b.d[q] = d, b.h[q] = h, b.ri[q] = ri, b.rj[q] = rj, b.was[q] = was;
       b.pair[q] = uint32_t(k);
       if (used == lanes) {
@@ -223,13 +242,15 @@ void contact_chunk(const Box box, const ContactParams par, const PairArrays a, s
       }
       continue;
     }
+    a.branch[k] = l;
     double slip = 0;
     if (was) {
       // The contact opened (or both spheres were glued to one plate): the spring's stored energy is lost.
       const double ks = par.ks_ratio * pair_stiffness(par.kn_over_r, ri, rj);
       if (ks > 0) slip = dot(a.spring[k], a.spring[k]) / (2 * ks);
       a.contact[k] = 0;
-      a.spring[k] = a.force[k] = a.torque_i[k] = a.torque_j[k] = {};
+      const Vec3 zero{};  // four plain stores (a chained assignment reloads each value through the aliasing stores)
+      a.spring[k] = zero, a.force[k] = zero, a.torque_i[k] = zero, a.torque_j[k] = zero;
     }
     if (a.slip_work) a.slip_work[k] = slip;
   }
@@ -263,17 +284,31 @@ void ContactEvaluator::operator()(const Vec3& l, double ri, double rj, const Vec
 void contact_forces(const Box& box, const ContactParams& par, std::span<const Vec3> pos, std::span<const Vec3> vel,
                     std::span<const Vec3> omega, std::span<const double> radius, std::span<const uint8_t> body,
                     const ContactPairSpans& p) {
-  const PairArrays a{pos.data(),        vel.data(),
-                     omega.data(),      radius.data(),
-                     body.data(),       p.i.data(),
-                     p.j.data(),        p.spring.data(),
-                     p.normal.data(),   p.branch.data(),
-                     p.force.data(),    p.torque_i.data(),
-                     p.torque_j.data(), p.gap.data(),
-                     p.image_vx.data(), p.slip_work.empty() ? nullptr : p.slip_work.data(),
-                     p.contact.data(),  p.i.size() >= prefetch_min_pairs};
-  parallel_ranges(p.i.size(), pair_grain_for(p.i.size()),
-                  [&](std::size_t begin, std::size_t end) { contact_chunk(box, par, a, begin, end); });
+  const PairArrays a{pos.data(),
+                     vel.data(),
+                     omega.data(),
+                     radius.data(),
+                     body.data(),
+                     p.i.data(),
+                     p.j.data(),
+                     p.spring.data(),
+                     p.branch.data(),
+                     p.force.data(),
+                     p.torque_i.data(),
+                     p.torque_j.data(),
+                     p.gap.data(),
+                     p.image_vx.data(),
+                     p.slip_work.empty() ? nullptr : p.slip_work.data(),
+                     p.contact.data(),
+                     p.i.size() >= prefetch_min_pairs};
+  parallel_ranges(p.i.size(), pair_grain_for(p.i.size()), [&](std::size_t begin, std::size_t end) {
+    if (box.sheared())
+      a.prefetch ? contact_chunk<true, true>(box, par, a, begin, end)
+                 : contact_chunk<true, false>(box, par, a, begin, end);
+    else
+      a.prefetch ? contact_chunk<false, true>(box, par, a, begin, end)
+                 : contact_chunk<false, false>(box, par, a, begin, end);
+  });
 }
 
 }  // namespace densus
