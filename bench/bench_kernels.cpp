@@ -8,12 +8,16 @@
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
+#include <atomic>
+#include <chrono>
 #include <map>
+#include <thread>
 #include <memory>
 
 #include "bench/bench_scene.hpp"
 #include "kernels/cell_list.hpp"
 #include "kernels/contact.hpp"
+#include "kernels/grain.hpp"
 #include "kernels/integrate.hpp"
 #include "kernels/stress.hpp"
 #include "kernels/walls.hpp"
@@ -154,8 +158,36 @@ void BM_Stress(benchmark::State& state) {
   report(state, P, "pair", P * 48 + double(w.p.size()) * (24 + 24 + 1 + 8 + 2 * 32));
 }
 
+// The cost of starting a loop: parallel_ranges over 8 chunks of about 2 us of work each (a loop of the
+// N = 1000 step), after 5 us of serial work (the step's serial parts between its loops); range(0) = 1: the
+// team of kernels/team.hpp, 0: TBB's parallel_for. On 2 threads the ideal is 8 us + 5 us; on one, 16 + 5.
+// Counter off_caller: the share of the chunks run by another thread than the caller.
+void spin_for(double us) {
+  using clock = std::chrono::steady_clock;
+  const auto t0 = clock::now();
+  while (std::chrono::duration<double, std::micro>(clock::now() - t0).count() < us) {
+  }
+}
+void BM_ForkJoin(benchmark::State& state) {
+  Threads t(state);
+  tbb_loops = state.range(0) == 0;
+  const auto caller = std::this_thread::get_id();
+  std::atomic<long> off{0}, all{0};
+  for (auto _ : state) {
+    spin_for(5);
+    parallel_ranges(8, 1, [&](std::size_t b, std::size_t e) {
+      spin_for(2.0 * double(e - b));
+      all += long(e - b);
+      if (std::this_thread::get_id() != caller) off += long(e - b);
+    });
+  }
+  tbb_loops = false;
+  state.counters["off_caller"] = double(off) / double(std::max<long>(1, all));
+}
+
 }  // namespace
 
+BENCHMARK(BM_ForkJoin)->ArgsProduct({{0, 1}, {1, 2}})->Unit(benchmark::kMicrosecond)->MinTime(0.5)->UseRealTime();
 // tiles per axis (1, 2, 4 -> N = 1000, 8000, 64000) and threads
 #define DENSUS_KERNEL_BENCH(name) \
   BENCHMARK(name)->ArgsProduct({{1, 2, 4}, {1, 2}})->Unit(benchmark::kMicrosecond)->MinTime(0.5)->UseRealTime()

@@ -5,15 +5,21 @@
 #include <tbb/global_control.h>
 
 #include "bench/bench_scene.hpp"
+#include "kernels/grain.hpp"
 
 using namespace densus;
 using namespace densus::bench;
 
 namespace {
 
-void run_steps(benchmark::State& state, double inertial_number, const std::string& extra, bool morton = false) {
+void run_steps(benchmark::State& state, double inertial_number, const std::string& extra, bool morton = false,
+               bool tbb = false) {
   const int n = int(state.range(0)), threads = int(state.range(1));
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+  struct Loops {  // the loops' hand-off for this benchmark only (kernels/grain.hpp)
+    explicit Loops(bool t) { tbb_loops = t; }
+    ~Loops() { tbb_loops = false; }
+  } loops(tbb);
   Simulation sim(load_scene_text(tiled_scene(n, inertial_number, extra, morton), "bench.toml"), RunOptions{});
   sim.setup_particles();
   sim.begin_shear();
@@ -30,6 +36,8 @@ void run_steps(benchmark::State& state, double inertial_number, const std::strin
 }
 
 void BM_DryStep(benchmark::State& state) { run_steps(state, 0.005, ""); }
+// the same with every loop handed to TBB (parallel_for, parallel_deterministic_reduce) instead of the team
+void BM_DryStepTBB(benchmark::State& state) { run_steps(state, 0.005, "", false, true); }
 // the same packing stored along a Morton curve (kernels/reorder.hpp)
 void BM_DryStepMorton(benchmark::State& state) { run_steps(state, 0.005, "", true); }
 // the particles kept in the order they were loaded (tile order): neighbours.reorder = false
@@ -50,6 +58,7 @@ void BM_LubCutoffStep(benchmark::State& state) {
 
 // tiles per axis (1, 2, 4 -> N = 1000, 8000, 64000) and threads
 BENCHMARK(BM_DryStep)->ArgsProduct({{1, 2, 4}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_DryStepTBB)->ArgsProduct({{1, 2}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_DryStepNoReorder)->ArgsProduct({{1, 2, 4}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_DryStepMorton)->ArgsProduct({{4}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_LubStep)->ArgsProduct({{1, 2, 4}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);

@@ -17,6 +17,10 @@
 //    run at the same time and hide their races from TSan);
 //  - the caller closes the ticket when the chunks are gone and waits for the threads inside to leave
 //    (their releasing decrements carry their writes to it).
+// ThreadSanitizer builds deal the chunks round-robin instead (chunk c on thread c mod T, as the former
+// std::thread pool did) and the caller waits for every helper: each loop then really runs on all threads,
+// so a race between chunks is seen on every run (the canary tests/tsan_canary.cpp), not only when a helper
+// happened to be awake.
 #pragma once
 #include <atomic>
 #include <chrono>
@@ -40,6 +44,12 @@ inline void cpu_relax() {
 #endif
 }
 
+#if defined(__SANITIZE_THREAD__)
+inline constexpr bool team_deals_chunks = true;
+#else
+inline constexpr bool team_deals_chunks = false;
+#endif
+
 class Team {
  public:
   // chunk(c) for every c in [0, chunks), on the caller and up to T - 1 team threads. False (nothing run)
@@ -47,7 +57,13 @@ class Team {
   template <class F>
   bool try_run(std::size_t T, std::size_t chunks, const F& chunk) {
     if (member || busy_.exchange(true, std::memory_order_acquire)) return false;
-    while (workers_.size() + 1 < T) workers_.emplace_back([this, t = workers_.size()] { loop(t); });
+    try {
+      while (workers_.size() + 1 < T) workers_.emplace_back([this, t = workers_.size()] { loop(t); });
+    } catch (...) {  // no thread to be had: the loop runs on the caller, the team stays usable
+      busy_.store(false, std::memory_order_release);
+      return false;
+    }
+    if (workers_.size() + 1 < T) T = workers_.size() + 1;
     job_ = &chunk;
     call_ = [](const void* f, std::size_t c) { (*static_cast<const F*>(f))(c); };
     chunks_ = chunks;
@@ -55,13 +71,16 @@ class Team {
     error_ = nullptr;
     failed_.store(false, std::memory_order_relaxed);
     next_.store(0, std::memory_order_relaxed);
+    entered_.store(0, std::memory_order_relaxed);
     const uint32_t g = ++generation_;
     ticket_.store(uint64_t(g) << 32, std::memory_order_release);
     wake_.store(g, std::memory_order_seq_cst);
     if (sleepers_.load(std::memory_order_seq_cst) > 0) wake_.notify_all();
     member = true;
-    work();
+    work(0);
     member = false;
+    if (team_deals_chunks)  // the helpers' chunks are theirs: wait until every one has come in
+      while (entered_.load(std::memory_order_relaxed) < helpers_) std::this_thread::yield();
     ticket_.fetch_or(closed, std::memory_order_acq_rel);
     for (int spins = 0; (ticket_.load(std::memory_order_acquire) & inside_mask) != 0; ++spins)
       spins < 1024 ? cpu_relax() : std::this_thread::yield();  // a thread inside may have been preempted
@@ -84,14 +103,19 @@ class Team {
  private:
   static constexpr uint64_t closed = uint64_t(1) << 31, inside_mask = closed - 1;
 
-  void work() {
-    for (std::size_t c; (c = next_.fetch_add(1, std::memory_order_relaxed)) < chunks_;) {
+  // The chunks of thread t (0: the caller): taken from the shared counter, or dealt round-robin.
+  void work(std::size_t t) {
+    auto one = [&](std::size_t c) {
       try {
         call_(job_, c);
       } catch (...) {
         if (!failed_.exchange(true, std::memory_order_relaxed)) error_ = std::current_exception();
       }
-    }
+    };
+    if (team_deals_chunks)
+      for (std::size_t c = t; c < chunks_; c += helpers_ + 1) one(c);
+    else
+      for (std::size_t c; (c = next_.fetch_add(1, std::memory_order_relaxed)) < chunks_;) one(c);
   }
 
   // The next generation after `seen`: spinning for team_spin_us, then asleep until the caller wakes it.
@@ -122,7 +146,10 @@ class Team {
       while (!in && (tk >> 32) == g && !(tk & closed))
         in = ticket_.compare_exchange_weak(tk, tk + 1, std::memory_order_acquire, std::memory_order_relaxed);
       if (!in) continue;  // that loop is over (its chunks were run without this thread)
-      if (t < helpers_) work();
+      if (t < helpers_) {
+        entered_.fetch_add(1, std::memory_order_relaxed);
+        work(t + 1);
+      }
       ticket_.fetch_sub(1, std::memory_order_release);
     }
   }
@@ -135,7 +162,7 @@ class Team {
   uint32_t generation_ = 0;  // the caller's copy (under busy_)
 
   alignas(64) std::atomic<uint64_t> ticket_{0};
-  alignas(64) std::atomic<std::size_t> next_{0};
+  alignas(64) std::atomic<std::size_t> next_{0}, entered_{0};
   alignas(64) std::atomic<uint32_t> wake_{0};
   std::atomic<int> sleepers_{0};
   std::atomic<bool> busy_{false}, stop_{false}, failed_{false};
