@@ -1,20 +1,32 @@
 #include "kernels/plates.hpp"
 
+#include "kernels/grain.hpp"
+
 namespace densus {
 
 void plate_forces(std::span<const Vec3> force, std::span<const uint8_t> body, const WallContacts& walls,
                   Plate plates[2]) {
-  Vec3 f[2];
-  for (std::size_t k = 0; k < force.size(); ++k) {
-    if (body[k] == uint8_t(Body::free)) {
-      f[0] -= walls.force[0][k];
-      f[1] -= walls.force[1][k];
-    } else {
-      f[body[k] - 1] += force[k];
-    }
-  }
-  plates[0].force = f[0];
-  plates[1].force = f[1];
+  struct Two {
+    Vec3 f[2];
+  };
+  // Pieces of reduce_grain particles in a fixed tree: the same bits on any thread count (a system of at most
+  // reduce_grain particles is one piece, summed in index order as before); parallel from N = 4096 up.
+  const Two sum = fixed_reduce(
+      force.size(), reduce_grain, Two{},
+      [&](std::size_t b, std::size_t e, Two s) {
+        for (std::size_t k = b; k < e; ++k) {
+          if (body[k] == uint8_t(Body::free)) {
+            s.f[0] -= walls.force[0][k];
+            s.f[1] -= walls.force[1][k];
+          } else {
+            s.f[body[k] - 1] += force[k];
+          }
+        }
+        return s;
+      },
+      [](const Two& a, const Two& b) { return Two{{a.f[0] + b.f[0], a.f[1] + b.f[1]}}; });
+  plates[0].force = sum.f[0];
+  plates[1].force = sum.f[1];
 }
 
 void glue_layers(std::span<const Vec3> pos, std::span<const double> radius, std::span<const double> mass,

@@ -7,7 +7,8 @@
 namespace densus {
 
 // Force on each plate body from the free spheres: the net force on its glued spheres plus the
-// reaction of the plane contacts. Summed serially in index order (deterministic).
+// reaction of the plane contacts. Summed in fixed pieces and a fixed tree (fixed_reduce: the same bits on any
+// thread count).
 void plate_forces(std::span<const Vec3> force, std::span<const uint8_t> body, const WallContacts& walls,
                   Plate plates[2]);
 
