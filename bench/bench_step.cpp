@@ -25,7 +25,9 @@ void run_steps(benchmark::State& state, double inertial_number, const std::strin
   sim.begin_shear();
   for (int k = 0; k < 50; ++k) sim.step();  // first neighbour build and start-up out of the timing
   const_cast<Schedule&>(sim.schedule()).reset_timers();
+  const uint64_t loops0 = team.loops();
   for (auto _ : state) sim.step();
+  state.counters["team_loops_per_step"] = double(team.loops() - loops0) / double(state.iterations());
   const double N = double(sim.world().p.size());
   state.counters["N"] = N;
   state.counters["particle_steps_per_s"] =

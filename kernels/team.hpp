@@ -1,7 +1,7 @@
 // A persistent team of threads for the step's short parallel loops (kernels/grain.hpp). At N = 1000 a dry
-// step is about 0.1 ms cut into about ten loops; TBB hands each loop's chunks to its worker through its
-// task scheduler, whose worker leaves the arena and sleeps between loops, and the hand-off ate the second
-// thread's gain (bench/RESULTS.md, "Thread scaling of the dry step"). Here an idle team thread spins on a
+// step is about 0.1 ms cut into about ten loops of 2-60 us. TBB hands each loop to its worker through its
+// task scheduler, and a worker that finds no work leaves the arena and sleeps until the next loop wakes it
+// (bench/RESULTS.md, "Thread scaling of the dry step", measures the two). Here an idle team thread spins on a
 // generation counter for team_spin_us (long enough to cover the serial parts between the loops of a step)
 // before it sleeps on a futex (std::atomic::wait), so a loop starts with one cache-line write.
 //
@@ -72,6 +72,7 @@ class Team {
     failed_.store(false, std::memory_order_relaxed);
     next_.store(0, std::memory_order_relaxed);
     entered_.store(0, std::memory_order_relaxed);
+    ++loops_;
     const uint32_t g = ++generation_;
     ticket_.store(uint64_t(g) << 32, std::memory_order_release);
     wake_.store(g, std::memory_order_seq_cst);
@@ -96,6 +97,9 @@ class Team {
     wake_.notify_all();
     for (auto& w : workers_) w.join();
   }
+
+  // Loops the team has run (a counter for the benchmarks: loops per step).
+  uint64_t loops() const { return loops_; }
 
   // True on a team thread and on a caller inside its loop: a loop started there runs on its thread.
   static inline thread_local bool member = false;
@@ -160,6 +164,7 @@ class Team {
   std::size_t chunks_ = 0, helpers_ = 0;
   std::exception_ptr error_;
   uint32_t generation_ = 0;  // the caller's copy (under busy_)
+  uint64_t loops_ = 0;
 
   alignas(64) std::atomic<uint64_t> ticket_{0};
   alignas(64) std::atomic<std::size_t> next_{0}, entered_{0};
