@@ -4,6 +4,10 @@
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
+#include <chrono>
+#include <vector>
+
 #include "bench/bench_scene.hpp"
 #include "kernels/grain.hpp"
 
@@ -26,8 +30,19 @@ void run_steps(benchmark::State& state, double inertial_number, const std::strin
   for (int k = 0; k < 50; ++k) sim.step();  // first neighbour build and start-up out of the timing
   const_cast<Schedule&>(sim.schedule()).reset_timers();
   const uint64_t loops0 = team.loops();
-  for (auto _ : state) sim.step();
+  // Each step's wall time too: on a shared machine the 10th percentile is the figure the other jobs disturb least.
+  std::vector<double> wall;
+  wall.reserve(1 << 16);
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    sim.step();
+    if (wall.size() < wall.capacity())
+      wall.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+  }
   state.counters["team_loops_per_step"] = double(team.loops() - loops0) / double(state.iterations());
+  std::sort(wall.begin(), wall.end());
+  state.counters["p10_step_us"] = wall.empty() ? 0.0 : wall[wall.size() / 10];
+  state.counters["median_step_us"] = wall.empty() ? 0.0 : wall[wall.size() / 2];
   const double N = double(sim.world().p.size());
   state.counters["N"] = N;
   state.counters["particle_steps_per_s"] =

@@ -5,8 +5,12 @@
 // generation counter for team_spin_us (long enough to cover the serial parts between the loops of a step)
 // before it sleeps on a futex (std::atomic::wait), so a loop starts with one cache-line write.
 //
-// Chunks are taken from a shared counter: a team thread that is not running (asleep, or preempted on a
-// busy machine) never holds the caller up, who then runs the chunks itself. Results never depend on who
+// Thread t owns the t-th contiguous share of the chunks and takes them from its own counter first, so that
+// every loop of a step gives a thread the same particles and the pairs of about the same particles (the
+// pairs are sorted by their first particle): the data stay in that core's cache from loop to loop and from
+// step to step. A thread done with its share takes the chunks left in the others' (from their counters), so
+// a team thread that is not running (asleep, or preempted on a busy machine) never holds the caller up: the
+// caller then runs those chunks itself. Results never depend on who
 // runs a chunk: every kernel writes per item, and reductions keep a fixed tree (fixed_reduce).
 //
 // Synchronisation, all in std::atomic (ThreadSanitizer follows it, tests/tsan_canary.cpp):
@@ -22,6 +26,7 @@
 // so a race between chunks is seen on every run (the canary tests/tsan_canary.cpp), not only when a helper
 // happened to be awake.
 #pragma once
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstddef>
@@ -58,19 +63,19 @@ class Team {
   bool try_run(std::size_t T, std::size_t chunks, const F& chunk) {
     if (member || busy_.exchange(true, std::memory_order_acquire)) return false;
     try {
-      while (workers_.size() + 1 < T) workers_.emplace_back([this, t = workers_.size()] { loop(t); });
+      while (workers_.size() + 1 < std::min(T, max_threads)) workers_.emplace_back([this, t = workers_.size()] { loop(t); });
     } catch (...) {  // no thread to be had: the loop runs on the caller, the team stays usable
       busy_.store(false, std::memory_order_release);
       return false;
     }
-    if (workers_.size() + 1 < T) T = workers_.size() + 1;
+    T = std::min({T, workers_.size() + 1, max_threads});
     job_ = &chunk;
     call_ = [](const void* f, std::size_t c) { (*static_cast<const F*>(f))(c); };
     chunks_ = chunks;
     helpers_ = T - 1;
     error_ = nullptr;
     failed_.store(false, std::memory_order_relaxed);
-    next_.store(0, std::memory_order_relaxed);
+    for (std::size_t t = 0; t < T; ++t) share_[t].next.store(t * chunks / T, std::memory_order_relaxed);
     entered_.store(0, std::memory_order_relaxed);
     ++loops_;
     const uint32_t g = ++generation_;
@@ -119,7 +124,10 @@ class Team {
     if (team_deals_chunks)
       for (std::size_t c = t; c < chunks_; c += helpers_ + 1) one(c);
     else
-      for (std::size_t c; (c = next_.fetch_add(1, std::memory_order_relaxed)) < chunks_;) one(c);
+      for (std::size_t k = 0, T = helpers_ + 1; k < T; ++k) {  // its own share, then the others' in turn
+        const std::size_t u = (t + k) % T, end = (u + 1) * chunks_ / T;
+        for (std::size_t c; (c = share_[u].next.fetch_add(1, std::memory_order_relaxed)) < end;) one(c);
+      }
   }
 
   // The next generation after `seen`: spinning for team_spin_us, then asleep until the caller wakes it.
@@ -167,7 +175,12 @@ class Team {
   uint64_t loops_ = 0;
 
   alignas(64) std::atomic<uint64_t> ticket_{0};
-  alignas(64) std::atomic<std::size_t> next_{0}, entered_{0};
+  struct alignas(64) Share {
+    std::atomic<std::size_t> next{0};  // the next chunk of this thread's share
+  };
+  static constexpr std::size_t max_threads = 256;
+  Share share_[max_threads];
+  alignas(64) std::atomic<std::size_t> entered_{0};
   alignas(64) std::atomic<uint32_t> wake_{0};
   std::atomic<int> sleepers_{0};
   std::atomic<bool> busy_{false}, stop_{false}, failed_{false};
