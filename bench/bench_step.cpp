@@ -1,6 +1,8 @@
 // One shear step of the dry reference cell (and of the lubricated one) at N = 1000, 8000 and 64000 on
 // 1 and 2 threads, on the tiled reference packing of bench_scene.hpp. Counters: particle-steps per
-// second and each system's share of the step (from the schedule's timers).
+// second, each system's share of the step (from the schedule's timers), the team's loops per step
+// (kernels/team.hpp) and the 10th percentile and median of the steps' wall times. BM_DryStepTBB: the
+// same step with the loops handed to TBB (kernels/grain.hpp, tbb_loops), for the A/B of the hand-off.
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
