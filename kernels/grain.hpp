@@ -67,8 +67,7 @@ void parallel_ranges(std::size_t n, std::size_t grain, const F& f) {
                              [&](const tbb::blocked_range<std::size_t>& r) { f(r.begin(), r.end()); });
 #endif
   const std::size_t chunks = (n + grain - 1) / grain;
-  if (!team.try_run(std::min(T, chunks), chunks,
-                    [&](std::size_t c) { f(c * grain, std::min(n, (c + 1) * grain)); }))
+  if (!team.try_run(std::min(T, chunks), chunks, [&](std::size_t c) { f(c * grain, std::min(n, (c + 1) * grain)); }))
     f(std::size_t(0), n);
 }
 

@@ -24,7 +24,9 @@ void plate_forces(std::span<const Vec3> force, std::span<const uint8_t> body, co
         }
         return s;
       },
-      [](const Two& a, const Two& b) { return Two{{a.f[0] + b.f[0], a.f[1] + b.f[1]}}; });
+      [](const Two& a, const Two& b) {
+        return Two{{a.f[0] + b.f[0], a.f[1] + b.f[1]}};
+      });
   plates[0].force = sum.f[0];
   plates[1].force = sum.f[1];
 }

@@ -63,7 +63,8 @@ class Team {
   bool try_run(std::size_t T, std::size_t chunks, const F& chunk) {
     if (member || busy_.exchange(true, std::memory_order_acquire)) return false;
     try {
-      while (workers_.size() + 1 < std::min(T, max_threads)) workers_.emplace_back([this, t = workers_.size()] { loop(t); });
+      while (workers_.size() + 1 < std::min(T, max_threads))
+        workers_.emplace_back([this, t = workers_.size()] { loop(t); });
     } catch (...) {  // no thread to be had: the loop runs on the caller, the team stays usable
       busy_.store(false, std::memory_order_release);
       return false;
@@ -112,7 +113,8 @@ class Team {
  private:
   static constexpr uint64_t closed = uint64_t(1) << 31, inside_mask = closed - 1;
 
-  // The chunks of thread t (0: the caller): taken from the shared counter, or dealt round-robin.
+  // The chunks of thread t (0: the caller): its own share, then what is left of the others' (or, under TSan,
+  // every T-th chunk from t).
   void work(std::size_t t) {
     auto one = [&](std::size_t c) {
       try {
@@ -138,8 +140,7 @@ class Team {
       const uint32_t g = wake_.load(std::memory_order_acquire);
       if (g != seen) return g;
       cpu_relax();
-      if (n % 256 != 0 || std::chrono::duration<double, std::micro>(clock::now() - t0).count() < team_spin_us)
-        continue;
+      if (n % 256 != 0 || std::chrono::duration<double, std::micro>(clock::now() - t0).count() < team_spin_us) continue;
       sleepers_.fetch_add(1, std::memory_order_seq_cst);
       if (wake_.load(std::memory_order_seq_cst) == seen) wake_.wait(seen, std::memory_order_acquire);
       sleepers_.fetch_sub(1, std::memory_order_relaxed);
