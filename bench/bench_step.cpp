@@ -3,11 +3,13 @@
 // second, each system's share of the step (from the schedule's timers), the team's loops per step
 // (kernels/team.hpp) and the 10th percentile and median of the steps' wall times. BM_DryStepTBB: the
 // same step with the loops handed to TBB (kernels/grain.hpp, tbb_loops), for the A/B of the hand-off.
+// DENSUS_TEAM_SPIN_US=us sets the team's spin window (team_spin_us, 200 us by default).
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <vector>
 
 #include "bench/bench_scene.hpp"
@@ -26,6 +28,7 @@ void run_steps(benchmark::State& state, double inertial_number, const std::strin
     explicit Loops(bool t) { tbb_loops = t; }
     ~Loops() { tbb_loops = false; }
   } loops(tbb);
+  if (const char* spin = std::getenv("DENSUS_TEAM_SPIN_US")) team_spin_us = std::atof(spin);  // the team's spin window
   Simulation sim(load_scene_text(tiled_scene(n, inertial_number, extra, morton), "bench.toml"), RunOptions{});
   sim.setup_particles();
   sim.begin_shear();
