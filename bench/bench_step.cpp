@@ -1,25 +1,53 @@
 // One shear step of the dry reference cell (and of the lubricated one) at N = 1000, 8000 and 64000 on
 // 1 and 2 threads, on the tiled reference packing of bench_scene.hpp. Counters: particle-steps per
-// second and each system's share of the step (from the schedule's timers).
+// second, each system's share of the step (from the schedule's timers), the team's loops per step
+// (kernels/team.hpp) and the 10th percentile and median of the steps' wall times. BM_DryStepTBB: the
+// same step with the loops handed to TBB (kernels/grain.hpp, tbb_loops), for the A/B of the hand-off.
+// DENSUS_TEAM_SPIN_US=us sets the team's spin window (team_spin_us, 200 us by default).
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <vector>
+
 #include "bench/bench_scene.hpp"
+#include "kernels/grain.hpp"
 
 using namespace densus;
 using namespace densus::bench;
 
 namespace {
 
-void run_steps(benchmark::State& state, double inertial_number, const std::string& extra, bool morton = false) {
+void run_steps(benchmark::State& state, double inertial_number, const std::string& extra, bool morton = false,
+               bool tbb = false) {
   const int n = int(state.range(0)), threads = int(state.range(1));
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
+  struct Loops {  // the loops' hand-off for this benchmark only (kernels/grain.hpp)
+    explicit Loops(bool t) { tbb_loops = t; }
+    ~Loops() { tbb_loops = false; }
+  } loops(tbb);
+  if (const char* spin = std::getenv("DENSUS_TEAM_SPIN_US")) team_spin_us = std::atof(spin);  // the team's spin window
   Simulation sim(load_scene_text(tiled_scene(n, inertial_number, extra, morton), "bench.toml"), RunOptions{});
   sim.setup_particles();
   sim.begin_shear();
   for (int k = 0; k < 50; ++k) sim.step();  // first neighbour build and start-up out of the timing
   const_cast<Schedule&>(sim.schedule()).reset_timers();
-  for (auto _ : state) sim.step();
+  const uint64_t loops0 = team.loops();
+  // Each step's wall time too: on a shared machine the 10th percentile is the figure the other jobs disturb least.
+  std::vector<double> wall;
+  wall.reserve(1 << 16);
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    sim.step();
+    if (wall.size() < wall.capacity())
+      wall.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+  }
+  state.counters["team_loops_per_step"] = double(team.loops() - loops0) / double(state.iterations());
+  std::sort(wall.begin(), wall.end());
+  state.counters["p10_step_us"] = wall.empty() ? 0.0 : wall[wall.size() / 10];
+  state.counters["median_step_us"] = wall.empty() ? 0.0 : wall[wall.size() / 2];
   const double N = double(sim.world().p.size());
   state.counters["N"] = N;
   state.counters["particle_steps_per_s"] =
@@ -30,6 +58,8 @@ void run_steps(benchmark::State& state, double inertial_number, const std::strin
 }
 
 void BM_DryStep(benchmark::State& state) { run_steps(state, 0.005, ""); }
+// the same with every loop handed to TBB (parallel_for, parallel_deterministic_reduce) instead of the team
+void BM_DryStepTBB(benchmark::State& state) { run_steps(state, 0.005, "", false, true); }
 // the same packing stored along a Morton curve (kernels/reorder.hpp)
 void BM_DryStepMorton(benchmark::State& state) { run_steps(state, 0.005, "", true); }
 // the particles kept in the order they were loaded (tile order): neighbours.reorder = false
@@ -50,6 +80,7 @@ void BM_LubCutoffStep(benchmark::State& state) {
 
 // tiles per axis (1, 2, 4 -> N = 1000, 8000, 64000) and threads
 BENCHMARK(BM_DryStep)->ArgsProduct({{1, 2, 4}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_DryStepTBB)->ArgsProduct({{1, 2}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_DryStepNoReorder)->ArgsProduct({{1, 2, 4}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_DryStepMorton)->ArgsProduct({{4}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_LubStep)->ArgsProduct({{1, 2, 4}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
