@@ -34,6 +34,23 @@ bool network_due(const Settings& set, const World& w) {
   if (!w.fluid.flow) return true;
   return w.fluid.flow->edge_change(w.p.pos) > 2 * set.tri_rebuild_displacement * set.radius_mean;
 }
+
+// The plates' normal displacement since the build, read off one glued sphere of each (they move with their
+// plate exactly: kernels/integrate.cpp), as y -> y + dy0 + eps (y - y0) on the reference positions; none
+// without glued spheres. A function of the positions and the reference alone, so a restart decides the same.
+void plate_normal_motion(const World& w, AffineMotion& a) {
+  std::size_t glued[2] = {w.p.size(), w.p.size()};
+  for (std::size_t k = 0; k < w.p.size() && (glued[0] == w.p.size() || glued[1] == w.p.size()); ++k)
+    if (w.p.body[k] != uint8_t(Body::free) && glued[w.p.body[k] - 1] == w.p.size()) glued[w.p.body[k] - 1] = k;
+  if (glued[0] == w.p.size() || glued[1] == w.p.size()) return;
+  const double dy_bottom = w.p.pos[glued[0]].y - w.ref_pos[glued[0]].y;
+  const double dy_top = w.p.pos[glued[1]].y - w.ref_pos[glued[1]].y;
+  const double y_bottom = w.plates[0].y - dy_bottom, y_top = w.plates[1].y - dy_top;  // at the build
+  if (!(y_top > y_bottom)) return;
+  a.dy0 = dy_bottom;
+  a.y0 = y_bottom;
+  a.eps = (dy_top - dy_bottom) / (y_top - y_bottom);
+}
 }  // namespace
 
 void restore_pore_flow(const Settings& set, World& w) {
@@ -172,13 +189,20 @@ bool rebuild_due(const Settings& set, const World& w) {
         std::abs(Box::image(w.box.le_offset - w.ref_box.le_offset - (w.strain - w.ref_strain) * w.box.Ly, w.box.Lx));
   if (w.phase == Phase::prepare || w.plate_speed == 0)
     return 2 * max_displacement(w.box, w.p.pos, w.ref_pos) + slack > 2 * limit;
-  // Under shear, the affine flow moves neighbours apart only by gammadot t (y_j - y_i): a pair list
-  // built with skin s stays complete while 2 max|non-affine displacement| + strain * reach < s
-  // (triangle inequality on the relative displacement), and so does the triangulation's tolerance.
-  const double strain = w.strain - w.ref_strain;
+  // Under shear, the affine flow moves neighbours apart only by its gradient times (r_j - r_i): a pair list
+  // built with skin s stays complete while 2 max|non-affine displacement| + |grad| reach < s (triangle
+  // inequality on the relative displacement; it holds for any affine field subtracted, the closer to the
+  // flow the later the rebuild), and so does the triangulation's tolerance. The field: the shear along x,
+  // and the plates' normal motion along y (the servo's breathing moves the top spheres by the whole change
+  // of the gap; at N = 8000 it set the rebuilds, every 50 steps against every 220 with it removed,
+  // bench/RESULTS.md "Neighbour build and large-N order").
+  AffineMotion a;
+  a.strain = w.strain - w.ref_strain;
+  a.y_mid = 0.5 * (w.plates[0].y + w.plates[1].y);
+  if (!w.box.sheared()) plate_normal_motion(w, a);
   const double reach = 2 * set.radius_max * pair_range(set) + set.skin * set.radius_mean;
-  const double na = max_nonaffine_displacement(w.box, w.p.pos, w.ref_pos, w.plates[0].y, w.plates[1].y, strain);
-  return 2 * na + std::abs(strain) * reach + slack > 2 * limit;
+  const double na = max_nonaffine_displacement(w.box, w.p.pos, w.ref_pos, a);
+  return 2 * na + std::hypot(a.strain, a.eps) * reach + slack > 2 * limit;
 }
 
 }  // namespace densus

@@ -82,11 +82,17 @@ void remap_pairs(Pairs& q, std::span<const uint32_t> rank) {
   };
   exchange(q.t_contact_i, q.t_contact_j);
   exchange(q.t_lub_i, q.t_lub_j);
-  // Sorted by (i, j) again, with every field (rebuild_pairs merges two sorted lists).
-  std::vector<uint32_t> perm(n);
-  std::iota(perm.begin(), perm.end(), 0u);
-  std::sort(perm.begin(), perm.end(),
-            [&](uint32_t x, uint32_t y) { return q.i[x] < q.i[y] || (q.i[x] == q.i[y] && q.j[x] < q.j[y]); });
+  // Sorted by (i, j) again, with every field (rebuild_pairs merges two sorted lists): counted by i, then each
+  // i's few pairs by j (a comparison sort of the whole table was as costly as the pair search itself).
+  std::vector<uint32_t> perm(n), offset(rank.size() + 1, 0);
+  for (std::size_t k = 0; k < n; ++k) ++offset[q.i[k] + 1];
+  for (std::size_t a = 0; a < rank.size(); ++a) offset[a + 1] += offset[a];
+  {
+    std::vector<uint32_t> fill(offset.begin(), offset.end() - 1);
+    for (std::size_t k = 0; k < n; ++k) perm[fill[q.i[k]]++] = uint32_t(k);
+  }
+  for (std::size_t a = 0; a < rank.size(); ++a)
+    std::sort(perm.begin() + offset[a], perm.begin() + offset[a + 1], [&](uint32_t x, uint32_t y) { return q.j[x] < q.j[y]; });
   reorder<uint32_t>(perm, q.i);
   reorder<uint32_t>(perm, q.j);
   q.for_each_field([&](const PairFieldInfo& f, auto& v) {

@@ -19,6 +19,83 @@ struct Grid {
   }
 };
 
+
+// The candidates of the periodic plate cell (>= 3 cells along x and z, bounded y): each cell against
+// itself and its 13 forward neighbours (half the 27-cell stencil, so every pair of cells is searched once,
+// and no test of b > a), on the cell-ordered coordinates as separate arrays; the minimum image is the
+// stencil cell's fixed shift (0 or +-L). A pair found from either end gives the same bits: the
+// difference is negated exactly and the reach adds the radii either way. The pairs found by the chunks
+// of cells are then counted by their lower index and each index's partners sorted, so the list (in
+// (i, j) order) does not depend on the chunking nor the thread count.
+PairCandidates half_stencil_pairs(const Grid& g, const Box& box, std::span<const uint32_t> start,
+                                  std::span<const uint32_t> members, std::span<const Vec3> cpos,
+                                  std::span<const double> crad, double range_factor, double skin) {
+  const std::size_t n = members.size();
+  const int ncell = g.nx * g.ny * g.nz;
+  std::vector<double> X(n), Y(n), Z(n);
+  for (std::size_t m = 0; m < n; ++m) {
+    X[m] = cpos[m].x;
+    Y[m] = cpos[m].y;
+    Z[m] = cpos[m].z;
+  }
+  constexpr int chunk_cells = 64;
+  const std::size_t n_chunks = (std::size_t(ncell) + chunk_cells - 1) / chunk_cells;
+  std::vector<std::vector<uint64_t>> parts(n_chunks);  // (lower index << 32 | upper index)
+  parallel_ranges(n_chunks, 1, [&](std::size_t c0, std::size_t c1) {
+    for (std::size_t ch = c0; ch < c1; ++ch) {
+      std::vector<uint64_t>& out = parts[ch];
+      out.reserve(std::size_t(start[std::min<std::size_t>(ncell, (ch + 1) * chunk_cells)] -
+                              start[ch * chunk_cells]) * 3);
+      const int cell_end = std::min<int>(ncell, int(ch + 1) * chunk_cells);
+      for (int c = int(ch) * chunk_cells; c < cell_end; ++c) {
+        const uint32_t a0 = start[c], a1 = start[c + 1];
+        if (a0 == a1) continue;
+        const int ix = c / (g.ny * g.nz), iy = (c / g.nz) % g.ny, iz = c % g.nz;
+        // (dx, dy, dz) = (0, 0, 0): the cell's own pairs, then the 13 offsets after it in lexicographic order
+        for (int o = 13; o < 27; ++o) {
+          const int dx = o / 9 - 1, dy = (o / 3) % 3 - 1, dz = o % 3 - 1;
+          const int jy = iy + dy;
+          if (jy < 0 || jy >= g.ny) continue;
+          const int jx0 = ix + dx, jz0 = iz + dz;
+          const double sx = jx0 < 0 ? -box.Lx : (jx0 >= g.nx ? box.Lx : 0.0);
+          const double sz = jz0 < 0 ? -box.Lz : (jz0 >= g.nz ? box.Lz : 0.0);
+          const int cc = (((jx0 + g.nx) % g.nx) * g.ny + jy) * g.nz + (jz0 + g.nz) % g.nz;
+          const uint32_t b1 = start[cc + 1];
+          for (uint32_t ma = a0; ma < a1; ++ma) {
+            const double xa = X[ma], ya = Y[ma], za = Z[ma], ra = crad[ma];
+            for (uint32_t mb = (o == 13 ? ma + 1 : start[cc]); mb < b1; ++mb) {
+              const double ddx = (X[mb] - xa) + sx, ddy = Y[mb] - ya, ddz = (Z[mb] - za) + sz;  // (b - a) + s
+              const double reach = (ra + crad[mb]) * range_factor + skin;
+              if (ddx * ddx + ddy * ddy + ddz * ddz < reach * reach) {
+                const uint64_t a = members[ma], b = members[mb];
+                out.push_back(a < b ? (a << 32 | b) : (b << 32 | a));
+              }
+            }
+          }
+        }
+      }
+    }
+  });
+  // counting sort by the lower index, then each index's partners in increasing order
+  std::vector<uint32_t> offset(n + 1, 0);
+  for (const auto& part : parts)
+    for (uint64_t q : part) ++offset[(q >> 32) + 1];
+  for (std::size_t k = 0; k < n; ++k) offset[k + 1] += offset[k];
+  PairCandidates res;
+  res.i.resize(offset[n]);
+  res.j.resize(offset[n]);
+  {
+    std::vector<uint32_t> fill(offset.begin(), offset.end() - 1);
+    for (const auto& part : parts)
+      for (uint64_t q : part) res.j[fill[q >> 32]++] = uint32_t(q);
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    std::fill(res.i.begin() + offset[k], res.i.begin() + offset[k + 1], uint32_t(k));
+    std::sort(res.j.begin() + offset[k], res.j.begin() + offset[k + 1]);
+  }
+  return res;
+}
+
 }  // namespace
 
 PairCandidates find_pairs_brute(const Box& box, std::span<const Vec3> pos, std::span<const double> radius,
@@ -88,6 +165,7 @@ PairCandidates find_pairs_cells(const Box& box, std::span<const Vec3> pos, std::
   // the same bits as Box::min_image wherever the pair is within reach.
   // Lees-Edwards pairs take Box::min_image itself (the image across y is sheared).
   const bool shifted = g.nx >= 3 && g.nz >= 3 && !le;
+  if (shifted) return half_stencil_pairs(g, box, start, members, cpos, crad, range_factor, skin);
 
   // One pass over fixed chunks of particles (the chunking depends on n only), each listing its pairs
   // in (i, j) order into its own part; the parts are then joined in chunk order, so the output is the
@@ -204,14 +282,14 @@ double max_displacement(const Box& box, std::span<const Vec3> pos, std::span<con
 }
 
 double max_nonaffine_displacement(const Box& box, std::span<const Vec3> pos, std::span<const Vec3> ref,
-                                  double y_bottom, double y_top, double strain) {
-  const double ymid = 0.5 * (y_bottom + y_top);
+                                  const AffineMotion& a) {
   return std::sqrt(fixed_reduce(
       pos.size(), reduce_grain, 0.0,
       [&](std::size_t b, std::size_t e, double m) {
         for (std::size_t k = b; k < e; ++k) {
           Vec3 d = box.min_image(pos[k] - ref[k]);
-          d.x -= strain * (ref[k].y - ymid);
+          d.x -= a.strain * (ref[k].y - a.y_mid);
+          d.y -= a.dy0 + a.eps * (ref[k].y - a.y0);
           m = std::max(m, norm2(box.min_image(d)));
         }
         return m;

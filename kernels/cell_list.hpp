@@ -25,9 +25,17 @@ PairCandidates find_pairs(const Box& box, std::span<const Vec3> pos, std::span<c
 // Largest displacement since the reference positions (minimum image), for the Verlet skin test.
 double max_displacement(const Box& box, std::span<const Vec3> pos, std::span<const Vec3> ref);
 
-// Largest displacement since the reference positions once the affine shear displacement
-// strain * (y_ref - y_mid) along x is removed (free spheres; glued ones move affinely by construction).
+// The affine motion of a sheared plate cell since the reference positions: x moves by
+// strain * (y_ref - y_mid) (the shear), y by dy0 + eps * (y_ref - y0) (the plates' normal motion, the
+// servo's breathing: the spheres between them follow it on average).
+struct AffineMotion {
+  double strain = 0, y_mid = 0;
+  double dy0 = 0, eps = 0, y0 = 0;
+};
+
+// Largest displacement since the reference positions once the affine motion is removed (free spheres;
+// glued ones move with their plate, affinely up to their small distance from it).
 double max_nonaffine_displacement(const Box& box, std::span<const Vec3> pos, std::span<const Vec3> ref,
-                                  double y_bottom, double y_top, double strain);
+                                  const AffineMotion& affine);
 
 }  // namespace densus

@@ -30,8 +30,9 @@ PairCandidates reference_pairs(double Lx, double Lz, const std::vector<Vec3>& po
 }  // namespace
 
 TEST(Neighbours, CellListAndBruteForceEqualAnIndependentReference) {
-  for (uint64_t seed : {1, 2, 3}) {
-    const Box box{1.0 + 0.1 * seed, 0.8};
+  // seed 4: 3 cells along x and z (the half stencil's smallest periodic grid)
+  for (uint64_t seed : {1, 2, 3, 4}) {
+    const Box box = seed < 4 ? Box{1.0 + 0.1 * seed, 0.8} : Box{0.2, 0.26};
     const std::size_t n = 3000;
     const auto radii = random_radii(seed, n, 0.01, 0.03);
     SplitMix64 rng(seed + 100);
@@ -70,4 +71,30 @@ TEST(Neighbours, NonOverlappingLoosePackingAndSmallBoxes) {
   ASSERT_GT(b.i.size(), 10u);
   EXPECT_EQ(a.i, b.i);
   EXPECT_EQ(a.j, b.j);
+}
+
+// The affine motion (shear along x, the plates' normal motion along y) is removed exactly: spheres moved by
+// it alone show no displacement, one sphere moved on top of it shows its own.
+TEST(Neighbours, NonAffineDisplacementRemovesShearAndNormalMotion) {
+  const Box box{0.5, 0.4};
+  SplitMix64 rng(7);
+  std::vector<Vec3> ref(500), pos(500);
+  AffineMotion a;
+  a.strain = 0.02;
+  a.y_mid = 0.3;
+  a.dy0 = 0.001;
+  a.eps = -0.03;
+  a.y0 = 0.01;
+  for (std::size_t k = 0; k < ref.size(); ++k) {
+    ref[k] = {box.Lx * rng.uniform(), 0.01 + 0.6 * rng.uniform(), box.Lz * rng.uniform()};
+    pos[k] = box.wrap({ref[k].x + a.strain * (ref[k].y - a.y_mid), ref[k].y + a.dy0 + a.eps * (ref[k].y - a.y0),
+                       ref[k].z});
+  }
+  EXPECT_LT(max_nonaffine_displacement(box, pos, ref, a), 1e-12);
+  pos[123].z += 0.004;
+  pos[321].y -= 0.003;
+  EXPECT_NEAR(max_nonaffine_displacement(box, pos, ref, a), 0.004, 1e-12);
+  AffineMotion shear_only = a;
+  shear_only.eps = shear_only.dy0 = 0;  // the normal motion left in: the top spheres' whole displacement
+  EXPECT_GT(max_nonaffine_displacement(box, pos, ref, shear_only), 0.01);
 }
