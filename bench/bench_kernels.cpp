@@ -12,6 +12,7 @@
 #include <memory>
 
 #include "bench/bench_scene.hpp"
+#include "ecs/neighbour_rebuild.hpp"
 #include "kernels/cell_list.hpp"
 #include "kernels/contact.hpp"
 #include "kernels/integrate.hpp"
@@ -142,6 +143,24 @@ void BM_Neighbours(benchmark::State& state) {
   state.counters["pairs_per_particle"] = double(pairs) / N;
 }
 
+// A whole rebuild as the step makes it (ecs/neighbour_rebuild.cpp): the reorder of every component and the
+// pair table's remap, the pair search, the carry-over of the per-pair state and the CSR index, on a copy
+// of the sheared state made outside the timing.
+void BM_NeighbourRebuild(benchmark::State& state) {
+  Threads t(state);
+  Simulation& sim = sheared(int(state.range(0)), false);
+  const World& base = sim.world();
+  for (auto _ : state) {
+    state.PauseTiming();
+    World w = base;
+    state.ResumeTiming();
+    rebuild_neighbours(sim.settings(), w);
+    benchmark::DoNotOptimize(w.pairs.i.data());
+  }
+  report(state, double(base.p.size()), "particle", 0);
+  state.counters["pairs_per_particle"] = double(base.pairs.size()) / double(base.p.size());
+}
+
 void BM_Stress(benchmark::State& state) {
   Threads t(state);
   World& w = sheared(int(state.range(0)), false).world();
@@ -160,6 +179,7 @@ void BM_Stress(benchmark::State& state) {
 #define DENSUS_KERNEL_BENCH(name) \
   BENCHMARK(name)->ArgsProduct({{1, 2, 4}, {1, 2}})->Unit(benchmark::kMicrosecond)->MinTime(0.5)->UseRealTime()
 DENSUS_KERNEL_BENCH(BM_Neighbours);
+DENSUS_KERNEL_BENCH(BM_NeighbourRebuild);
 DENSUS_KERNEL_BENCH(BM_Contact);
 DENSUS_KERNEL_BENCH(BM_Walls);
 DENSUS_KERNEL_BENCH(BM_Gather);

@@ -4,6 +4,8 @@
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
+
 #include "bench/bench_scene.hpp"
 
 using namespace densus;
@@ -11,27 +13,50 @@ using namespace densus::bench;
 
 namespace {
 
-void run_steps(benchmark::State& state, double inertial_number, const std::string& extra, bool morton = false) {
-  const int n = int(state.range(0)), threads = int(state.range(1));
+// `scene` run on `threads`: 50 steps out of the timing (the first neighbour build and the start-up), then one
+// step per iteration.
+void run_scene(benchmark::State& state, const std::string& scene, int threads) {
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, std::size_t(threads));
-  Simulation sim(load_scene_text(tiled_scene(n, inertial_number, extra, morton), "bench.toml"), RunOptions{});
+  Simulation sim(load_scene_text(scene, "bench.toml"), RunOptions{});
   sim.setup_particles();
   sim.begin_shear();
-  for (int k = 0; k < 50; ++k) sim.step();  // first neighbour build and start-up out of the timing
+  for (int k = 0; k < 50; ++k) sim.step();
   const_cast<Schedule&>(sim.schedule()).reset_timers();
+  const int64_t builds = sim.world().neighbour_builds;
   for (auto _ : state) sim.step();
   const double N = double(sim.world().p.size());
   state.counters["N"] = N;
   state.counters["particle_steps_per_s"] =
       benchmark::Counter(N * double(state.iterations()), benchmark::Counter::kIsRate);
+  // steps per neighbour rebuild over the timed steps (the rebuild criterion at work)
+  state.counters["steps_per_build"] =
+      double(state.iterations()) / double(std::max<int64_t>(1, sim.world().neighbour_builds - builds));
   double total = 0;
   for (const auto& s : sim.schedule().systems()) total += s.seconds;
   for (const auto& s : sim.schedule().systems()) state.counters["share_" + s.name] = s.seconds / total;
 }
 
+void run_steps(benchmark::State& state, double inertial_number, const std::string& extra, bool morton = false) {
+  run_scene(state, tiled_scene(int(state.range(0)), inertial_number, extra, morton), int(state.range(1)));
+}
+
 void BM_DryStep(benchmark::State& state) { run_steps(state, 0.005, ""); }
 // the same packing stored along a Morton curve (kernels/reorder.hpp)
 void BM_DryStepMorton(benchmark::State& state) { run_steps(state, 0.005, "", true); }
+// the tiled packing shuffled at random (a prepared packing's creation order), reordered at the rebuilds
+void BM_DryStepShuffled(benchmark::State& state) {
+  const int n = int(state.range(0));
+  run_scene(state, tiled_scene(n, n, n, 0.005, "", Order::shuffled), int(state.range(1)));
+}
+// N = 100 000: 5 x 4 x 5 tiles (4 along the plates' normal), in tile order with the reorder at rebuilds
+// (range(0) = 0), shuffled (1) or in tile order without reorder (2)
+void BM_DryStep100k(benchmark::State& state) {
+  const int v = int(state.range(0));
+  run_scene(state,
+            tiled_scene(5, 4, 5, 0.005, v == 2 ? "[neighbours]\nreorder = false\n" : "",
+                        v == 1 ? Order::shuffled : Order::tiles),
+            int(state.range(1)));
+}
 // the particles kept in the order they were loaded (tile order): neighbours.reorder = false
 void BM_DryStepNoReorder(benchmark::State& state) { run_steps(state, 0.005, "[neighbours]\nreorder = false\n"); }
 void BM_LubStep(benchmark::State& state) {
@@ -51,6 +76,8 @@ void BM_LubCutoffStep(benchmark::State& state) {
 // tiles per axis (1, 2, 4 -> N = 1000, 8000, 64000) and threads
 BENCHMARK(BM_DryStep)->ArgsProduct({{1, 2, 4}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_DryStepNoReorder)->ArgsProduct({{1, 2, 4}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_DryStepShuffled)->ArgsProduct({{1, 2, 4}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_DryStep100k)->ArgsProduct({{0, 1, 2}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_DryStepMorton)->ArgsProduct({{4}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_LubStep)->ArgsProduct({{1, 2, 4}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_LubExplicitStep)->ArgsProduct({{1, 2}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
