@@ -49,13 +49,24 @@ void BM_DryStepShuffled(benchmark::State& state) {
   run_scene(state, tiled_scene(n, n, n, 0.005, "", Order::shuffled), int(state.range(1)));
 }
 // N = 100 000: 5 x 4 x 5 tiles (4 along the plates' normal), in tile order with the reorder at rebuilds
-// (range(0) = 0), shuffled (1) or in tile order without reorder (2)
+// (range(0) = 0), shuffled (1), in tile order without reorder (2) or shuffled with the Hilbert reorder (3)
 void BM_DryStep100k(benchmark::State& state) {
   const int v = int(state.range(0));
+  if (v == 3) space_curve = SpaceCurve::hilbert;
   run_scene(state,
             tiled_scene(5, 4, 5, 0.005, v == 2 ? "[neighbours]\nreorder = false\n" : "",
-                        v == 1 ? Order::shuffled : Order::tiles),
+                        v == 1 || v == 3 ? Order::shuffled : Order::tiles),
             int(state.range(1)));
+  space_curve = SpaceCurve::morton;
+}
+// the reorder along a Hilbert curve instead of the Morton one (kernels/reorder.hpp space_curve), from the
+// tile order (range(0) = tiles per axis) or shuffled (range(0) = -tiles per axis)
+void BM_DryStepHilbert(benchmark::State& state) {
+  const int n = std::abs(int(state.range(0)));
+  space_curve = SpaceCurve::hilbert;
+  run_scene(state, tiled_scene(n, n, n, 0.005, "", state.range(0) < 0 ? Order::shuffled : Order::tiles),
+            int(state.range(1)));
+  space_curve = SpaceCurve::morton;
 }
 // the particles kept in the order they were loaded (tile order): neighbours.reorder = false
 void BM_DryStepNoReorder(benchmark::State& state) { run_steps(state, 0.005, "[neighbours]\nreorder = false\n"); }
@@ -77,7 +88,8 @@ void BM_LubCutoffStep(benchmark::State& state) {
 BENCHMARK(BM_DryStep)->ArgsProduct({{1, 2, 4}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_DryStepNoReorder)->ArgsProduct({{1, 2, 4}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_DryStepShuffled)->ArgsProduct({{1, 2, 4}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK(BM_DryStep100k)->ArgsProduct({{0, 1, 2}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_DryStepHilbert)->ArgsProduct({{1, 4, -4}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_DryStep100k)->ArgsProduct({{0, 1, 2, 3}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_DryStepMorton)->ArgsProduct({{4}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_LubStep)->ArgsProduct({{1, 2, 4}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK(BM_LubExplicitStep)->ArgsProduct({{1, 2}, {1, 2}})->Unit(benchmark::kMillisecond)->MinTime(2.0);

@@ -108,7 +108,8 @@ void remap_pairs(Pairs& q, std::span<const uint32_t> rank) {
 }  // namespace
 
 std::vector<uint32_t> space_order(const World& w, double cell) {
-  std::vector<uint32_t> order = morton_order(w.box, w.p.pos, cell);
+  std::vector<uint32_t> order = space_curve == SpaceCurve::hilbert ? hilbert_order(w.box, w.p.pos, cell)
+                                                                    : morton_order(w.box, w.p.pos, cell);
   for (std::size_t k = 0; k < order.size(); ++k)
     if (order[k] != k) return order;
   return {};

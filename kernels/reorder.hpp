@@ -17,11 +17,22 @@ namespace densus {
 // Morton key of each particle's cell, cells of size `cell` from y = y0 (21 bits per axis).
 std::vector<uint64_t> morton_keys(const Box& box, std::span<const Vec3> pos, double y0, double cell);
 
+// Hilbert index of each particle's cell (same cells; the curve's cube is the smallest power of two holding them):
+// unlike the Morton curve it never jumps, consecutive cells along it are face neighbours.
+std::vector<uint64_t> hilbert_keys(const Box& box, std::span<const Vec3> pos, double y0, double cell);
+
 // order[new] = old: the particles sorted by key, ties in their current order (stable, deterministic).
 std::vector<uint32_t> sort_order(std::span<const uint64_t> keys);
 
 // The Morton order of a packing in one call (keys on cells of size `cell`, y measured from min y).
 std::vector<uint32_t> morton_order(const Box& box, std::span<const Vec3> pos, double cell);
+
+// The Hilbert order of a packing in one call.
+std::vector<uint32_t> hilbert_order(const Box& box, std::span<const Vec3> pos, double cell);
+
+// The curve the neighbour rebuilds order the particles along (a constant of the run: tests and benchmarks set it).
+enum class SpaceCurve { morton, hilbert };
+inline SpaceCurve space_curve = SpaceCurve::morton;
 
 // rank[old] = new, the inverse of order: what a pair index (i, j) becomes.
 std::vector<uint32_t> inverse_order(std::span<const uint32_t> order);
