@@ -10,13 +10,21 @@
 
 using namespace densus;
 
-TEST(Reorder, MortonOrderIsAPermutationThatKeepsNeighboursClose) {
-  const Box box{1.2, 0.9};
-  const std::size_t n = 4000;
-  const auto radius = random_radii(7, n, 0.01, 0.03);
+namespace {
+// 4000 random points (overlapping spheres) in a 1.2 x 0.6 x 0.9 box, in random order
+const Box box{1.2, 0.9};
+constexpr std::size_t n = 4000;
+std::vector<Vec3> random_points() {
   SplitMix64 rng(8);
   std::vector<Vec3> pos(n);
   for (auto& p : pos) p = {box.Lx * rng.uniform(), 0.6 * rng.uniform(), box.Lz * rng.uniform()};
+  return pos;
+}
+}  // namespace
+
+TEST(Reorder, MortonOrderIsAPermutationThatKeepsNeighboursClose) {
+  const auto radius = random_radii(7, n, 0.01, 0.03);
+  const std::vector<Vec3> pos = random_points();
   const auto order = morton_order(box, pos, 0.04);
   const auto rank = inverse_order(order);
   std::vector<uint32_t> seen(order.begin(), order.end());
@@ -62,12 +70,12 @@ TEST(Reorder, MortonOrderIsAPermutationThatKeepsNeighboursClose) {
 // The Hilbert curve over a full cube of 2^3 x 2^3 x 2^3 cells: each cell once, and each step along the curve to a
 // face neighbour (Morton jumps); on a packing, a permutation with neighbours as close as Morton's.
 TEST(Reorder, HilbertCurveStepsToFaceNeighbours) {
-  const Box box{8.0, 8.0};
+  const Box cube{8.0, 8.0};
   std::vector<Vec3> cells;
   for (int x = 0; x < 8; ++x)
     for (int y = 0; y < 8; ++y)
       for (int z = 0; z < 8; ++z) cells.push_back({x + 0.5, y + 0.5, z + 0.5});
-  const auto key = hilbert_keys(box, cells, 0.0, 1.0);
+  const auto key = hilbert_keys(cube, cells, 0.0, 1.0);
   std::vector<uint64_t> sorted = key;
   std::sort(sorted.begin(), sorted.end());
   for (std::size_t k = 0; k < sorted.size(); ++k) ASSERT_EQ(sorted[k], k) << "not a bijection onto [0, 512)";
@@ -77,26 +85,22 @@ TEST(Reorder, HilbertCurveStepsToFaceNeighbours) {
     ASSERT_EQ(std::abs(d.x) + std::abs(d.y) + std::abs(d.z), 1.0) << "step " << k;
   }
   // a packing: the same pairs, indices as close as along the Morton curve
-  const Box pbox{1.2, 0.9};
-  const std::size_t n = 4000;
   const auto radius = random_radii(7, n, 0.01, 0.03);
-  SplitMix64 rng(8);
-  std::vector<Vec3> pos(n);
-  for (auto& p : pos) p = {pbox.Lx * rng.uniform(), 0.6 * rng.uniform(), pbox.Lz * rng.uniform()};
+  const std::vector<Vec3> pos = random_points();
   auto median_span = [&](const std::vector<uint32_t>& ord) {
     std::vector<Vec3> p2(n);
     std::vector<double> r2(n);
     apply_order<Vec3>(ord, pos, p2);
     apply_order<double>(ord, radius, r2);
-    const auto b = find_pairs(pbox, p2, r2, 1.0, 0.0);
+    const auto b = find_pairs(box, p2, r2, 1.0, 0.0);
     std::vector<uint32_t> span;
     for (std::size_t q = 0; q < b.i.size(); ++q) span.push_back(b.j[q] - b.i[q]);
     std::nth_element(span.begin(), span.begin() + span.size() / 2, span.end());
     return double(span[span.size() / 2]);
   };
-  const auto h = hilbert_order(pbox, pos, 0.04);
+  const auto h = hilbert_order(box, pos, 0.04);
   std::vector<uint32_t> seen(h.begin(), h.end());
   std::sort(seen.begin(), seen.end());
   for (std::size_t k = 0; k < n; ++k) ASSERT_EQ(seen[k], k);
-  EXPECT_LT(median_span(h), 1.5 * median_span(morton_order(pbox, pos, 0.04)));
+  EXPECT_LT(median_span(h), 1.5 * median_span(morton_order(box, pos, 0.04)));
 }
