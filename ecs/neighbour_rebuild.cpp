@@ -194,8 +194,8 @@ bool rebuild_due(const Settings& set, const World& w) {
   // inequality on the relative displacement; it holds for any affine field subtracted, the closer to the
   // flow the later the rebuild), and so does the triangulation's tolerance. The field: the shear along x,
   // and the plates' normal motion along y (the servo's breathing moves the top spheres by the whole change
-  // of the gap; at N = 8000 it set the rebuilds, every 50 steps against every 220 with it removed,
-  // bench/RESULTS.md "Neighbour build and large-N order").
+  // of the gap: 13 % fewer rebuilds on the settling 8000-sphere benchmark stack, bench/RESULTS.md "Neighbour
+  // build and large-N order").
   AffineMotion a;
   a.strain = w.strain - w.ref_strain;
   a.y_mid = 0.5 * (w.plates[0].y + w.plates[1].y);
