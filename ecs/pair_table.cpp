@@ -1,4 +1,5 @@
 #include <cmath>
+#include <type_traits>
 
 #include "ecs/world.hpp"
 
@@ -59,9 +60,21 @@ void WallContacts::resize(std::size_t n) {
 }
 
 void rebuild_pairs(Pairs& pairs, std::vector<uint32_t>&& ni, std::vector<uint32_t>&& nj) {
-  Pairs next;
+  // The new table is written into this thread's spare one, which keeps its capacity, and the old table becomes
+  // the spare: once the sizes settle a rebuild takes no new pages (a fresh zero-filled table was faulted in
+  // page by page at every rebuild, bench/RESULTS.md "Neighbour build and large-N order").
+  static thread_local Pairs spare;
+  Pairs& next = spare;
   next.lubricated = pairs.lubricated;
-  next.resize(ni.size());
+  next.i.resize(ni.size());
+  next.j.resize(ni.size());
+  next.for_each_field([&](const PairFieldInfo& f, auto& v) {
+    using T = typename std::remove_reference_t<decltype(v)>::value_type;
+    if (!f.lub_only || next.lubricated)
+      v.assign(std::size_t(f.width) * ni.size(), T{});
+    else
+      v.clear();
+  });
   // Both lists are sorted by (i, j): a two-pointer merge carries the persisting state over.
   std::size_t o = 0;
   for (std::size_t p = 0; p < ni.size(); ++p) {
@@ -76,7 +89,7 @@ void rebuild_pairs(Pairs& pairs, std::vector<uint32_t>&& ni, std::vector<uint32_
       });
     }
   }
-  pairs = std::move(next);
+  std::swap(pairs, next);
 }
 
 void merge_pair_lists(std::vector<uint32_t>& ai, std::vector<uint32_t>& aj, std::span<const uint32_t> bi,
