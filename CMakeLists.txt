@@ -27,6 +27,8 @@ endif()
 # rounding are unchanged: the flag only permits speculating operations whose result is then discarded.
 # -ffp-contract=off: its AVX2 and AVX-512 clones of the law must not fuse multiply-adds (the same bits on any CPU).
 set_source_files_properties(kernels/contact.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off")
+# The same for the lubrication solve's lane-blocked pair law (kernels/lubrication_product.cpp).
+set_source_files_properties(kernels/lubrication_product.cpp PROPERTIES COMPILE_OPTIONS "-fno-trapping-math;-ffp-contract=off")
 
 option(DENSUS_TESTS "build the tests" ON)
 option(DENSUS_BENCH "build the benchmarks" ON)
@@ -102,6 +104,7 @@ add_library(densus_core STATIC
   kernels/lubrication.cpp
   kernels/reorder.cpp
   kernels/lubrication_implicit.cpp
+  kernels/lubrication_product.cpp
   kernels/guards.cpp
   kernels/energy.cpp
 )

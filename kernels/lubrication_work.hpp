@@ -1,6 +1,7 @@
 // The implicit lubrication solve's scratch and statistics (kernels/lubrication_implicit.hpp), in a
 // header of its own so that the World can hold it without including the kernels.
 #pragma once
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -15,14 +16,19 @@ struct LubSolverWork {
   std::vector<Vec3> pair_f, pair_ti, pair_tj;  // per-pair matrix-vector product
   std::vector<Vec3> pair_n;                    // per pair: n of this step
   std::vector<double> pair_l;                  // per pair: levers a_i + h/2, a_j + h/2
-  // The viscous pairs of this step packed once per step, in pair order: what every product reads.
-  struct Active {
-    uint32_t q, a, b;
-    double li, lj;
-    Vec3 n;
-    double c[4];  // nu_n (0 when the Maxwell element carries the normal film), nu_s, nu_r, nu_t
+  // The viscous pairs of this step packed once per step, in pair order, 16 per block in structure-of-arrays
+  // lanes (kernels/lubrication_product.hpp): what every product reads, what it wrote, and the applied forces
+  // summed over the solve.
+  struct alignas(64) Lanes {
+    static constexpr int n = 16;
+    double nx[n], ny[n], nz[n], li[n], lj[n];
+    double cn[n], cs[n], cr[n], ct[n];  // nu_n (0 when the Maxwell element carries the normal film), nu_s, nu_r, nu_t
+    double out[9][n];                   // the last product: force on i, torque on i, torque on j (x, y, z each)
+    double applied[9][n];               // the applied forces: f(u- + theta x0) + theta sum alpha_k f(p_k)
+    uint32_t q[n], a[n], b[n];
   };
-  std::vector<Active> active;
+  std::vector<Lanes> lanes;
+  std::size_t active = 0;  // viscous pairs packed (the last block's lanes past it are inert copies)
   std::vector<double> partial;                 // per-block partial sums of a dot product
   int last_iterations = 0;
   double last_residual = 0;  // relative: |M^-1 r| / |x| in the kinetic-energy norm
