@@ -22,6 +22,14 @@ struct Sym3 {
     xz += beta * n.x * n.z;
     yz += beta * n.y * n.z;
   }
+  void add_terms(const double (*d)[LubSolverWork::Lanes::n], int e) {  // a pair's terms (lub_lanes_diagonal)
+    xx += d[0][e];
+    yy += d[1][e];
+    zz += d[2][e];
+    xy += d[3][e];
+    xz += d[4][e];
+    yz += d[5][e];
+  }
   Sym3 inverse() const {  // adjugate over determinant (the blocks are positive definite: M > 0)
     Sym3 r;
     r.xx = yy * zz - yz * yz;
@@ -71,7 +79,6 @@ struct Solver {
       w.pair_l[2 * q] = ra + 0.5 * h;
       w.pair_l[2 * q + 1] = rb + 0.5 * h;
       if (!viscous(q)) {
-        w.pair_f[q] = w.pair_ti[q] = w.pair_tj[q] = {};
         if (!(par.normal && par.viscoelastic)) p.f_normal[q] = {};
         p.f_shear[q] = p.torque_i[q] = p.torque_j[q] = {};
       }
@@ -84,6 +91,7 @@ struct Solver {
                      normal_inst ? c[0] : 0.0, c[1], c[2], c[3]);
     }
     lub_lanes_finish(w);
+    lub_lanes_index(w, in.index, p.i);
   }
 
   // out = ms M x + rs R x on free spheres (0 on glued ones), R x gathered in the CSR order; A x with
@@ -100,17 +108,8 @@ struct Solver {
         ov[k] = ow[k] = {};
         return;
       }
-      Vec3 f, t;  // -R x on k
-      for (uint32_t e = in.index.offsets[k]; e < in.index.offsets[k + 1]; ++e) {
-        const uint32_t q = in.index.entries[e];
-        if (p.i[q] == k) {
-          f += w.pair_f[q];
-          t += w.pair_ti[q];
-        } else {
-          f -= w.pair_f[q];
-          t += w.pair_tj[q];
-        }
-      }
+      Vec3 f, t;  // -R x on k (the other pairs' terms are zero: skipped)
+      lub_lanes_gather(w, in.index, k, f, t);
       ov[k] = xv[k] * (ms * in.mass[k]) - f * rs;
       ow[k] = xw[k] * (ms * in.inertia[k]) - t * rs;
     });
@@ -150,22 +149,17 @@ struct Solver {
   // Inverse diagonal blocks of A: m I + theta dt sum (nu_s P + nu_n n n) and
   // I I + theta dt sum ((nu_s l^2 + nu_r) P + nu_t n n), P = I - n n.
   void blocks() {
-    const double s = par.theta * par.dt;
+    lub_lanes_diagonal(w, par.theta * par.dt);
     parallel_for_each(n, particle_grain_for(n), [&](std::size_t k) {
       double* out = &w.block_inv[12 * k];
       Sym3 bt, br;
       bt.add(in.mass[k], 0, {});
       br.add(in.inertia[k], 0, {});
-      for (uint32_t e = in.index.offsets[k]; e < in.index.offsets[k + 1]; ++e) {
-        const uint32_t q = in.index.entries[e];
-        if (!viscous(q)) continue;
-        const double* c = &p.coef[4 * q];
-        const double l = w.pair_l[2 * q + (p.i[q] == k ? 0 : 1)];
-        const Vec3& nn = w.pair_n[q];
-        const double cn = normal_inst ? c[0] : 0.0;
-        bt.add(s * c[1], s * (cn - c[1]), nn);
-        const double roll = c[1] * l * l + c[2];
-        br.add(s * roll, s * (c[3] - roll), nn);
+      const uint32_t begin = in.index.offsets[k];
+      for (uint32_t x = begin; x < begin + w.vis_count[k]; ++x) {  // the viscous pairs in the CSR order
+        const LaneEntry r = lane_entry(w, w.vis_entries[x]);
+        bt.add_terms(r.b.diag, r.e);
+        br.add_terms(r.b.diag + (r.j ? 12 : 6), r.e);
       }
       const Sym3 it = bt.inverse(), ir = br.inverse();
       const double v[12] = {it.xx, it.yy, it.zz, it.xy, it.xz, it.yz, ir.xx, ir.yy, ir.zz, ir.xy, ir.xz, ir.yz};
@@ -186,9 +180,6 @@ struct Solver {
       v->resize(n);
     w.block_inv.resize(12 * n);
     const std::size_t m = p.i.size();
-    w.pair_f.resize(m);
-    w.pair_ti.resize(m);
-    w.pair_tj.resize(m);
     const double dt = par.dt;
     geometry();
     // f_other gathered from the contact, plate and Maxwell terms (into b).

@@ -9,6 +9,7 @@ namespace {
 
 using Lanes = LubSolverWork::Lanes;
 constexpr int L = Lanes::n;
+constexpr uint32_t none = ~uint32_t(0);
 
 // Blocks per chunk of a parallel loop: the pair loops' floor in pairs, in blocks.
 std::size_t block_grain(std::size_t active) { return std::max<std::size_t>(1, pair_grain_for(active) / L); }
@@ -57,6 +58,25 @@ DENSUS_LUB_CLONES void law_lanes(Lanes& __restrict b, const double (&__restrict 
   }
 }
 
+// Sym3 terms alpha I + beta n n' of one lane into rows d[0..5] (the order of Sym3::add in lubrication_implicit.cpp).
+inline void sym_terms(double (*d)[L], int q, double alpha, double beta, double nx, double ny, double nz) {
+  d[0][q] = alpha + beta * nx * nx;
+  d[1][q] = alpha + beta * ny * ny;
+  d[2][q] = alpha + beta * nz * nz;
+  d[3][q] = beta * nx * ny;
+  d[4][q] = beta * nx * nz;
+  d[5][q] = beta * ny * nz;
+}
+DENSUS_LUB_CLONES void diagonal_lanes(Lanes& __restrict b, double s) {
+  for (int q = 0; q < L; ++q) {
+    const double nx = b.nx[q], ny = b.ny[q], nz = b.nz[q], cs = b.cs[q];
+    sym_terms(b.diag, q, s * cs, s * (b.cn[q] - cs), nx, ny, nz);
+    const double ri = cs * b.li[q] * b.li[q] + b.cr[q], rj = cs * b.lj[q] * b.lj[q] + b.cr[q];
+    sym_terms(b.diag + 6, q, s * ri, s * (b.ct[q] - ri), nx, ny, nz);
+    sym_terms(b.diag + 12, q, s * rj, s * (b.ct[q] - rj), nx, ny, nz);
+  }
+}
+
 void carry_block(Lanes& b, double carry) {
   for (int r = 0; r < 9; ++r)
     for (int q = 0; q < L; ++q) b.applied[r][q] += b.out[r][q] * carry;
@@ -71,6 +91,7 @@ void lub_lanes_clear(LubSolverWork& w, std::size_t pairs) {
   w.active = 0;
   // room for every pair: grows only when the pair list does (at rebuilds), no allocation in the step loop
   if (w.lanes.size() < (pairs + L - 1) / L) w.lanes.resize((pairs + L - 1) / L);
+  w.slot.assign(pairs, none);
 }
 
 void lub_lanes_push(LubSolverWork& w, uint32_t q, uint32_t a, uint32_t b, const Vec3& n, double li, double lj,
@@ -81,6 +102,7 @@ void lub_lanes_push(LubSolverWork& w, uint32_t q, uint32_t a, uint32_t b, const 
   bl.q[e] = q, bl.a[e] = a, bl.b[e] = b;
   bl.nx[e] = n.x, bl.ny[e] = n.y, bl.nz[e] = n.z, bl.li[e] = li, bl.lj[e] = lj;
   bl.cn[e] = cn, bl.cs[e] = cs, bl.cr[e] = cr, bl.ct[e] = ct;
+  w.slot[q] = uint32_t(w.active);
   ++w.active;
 }
 
@@ -95,10 +117,23 @@ void lub_lanes_finish(LubSolverWork& w) {
   }
 }
 
+void lub_lanes_index(LubSolverWork& w, const PairIndex& index, std::span<const uint32_t> pi) {
+  const std::size_t n = index.offsets.size() - 1;
+  w.vis_count.resize(n);
+  w.vis_entries.resize(index.entries.size());
+  parallel_for_each(n, particle_grain_for(n), [&](std::size_t k) {
+    uint32_t out = index.offsets[k];
+    for (uint32_t x = index.offsets[k]; x < index.offsets[k + 1]; ++x) {
+      const uint32_t q = index.entries[x], s = w.slot[q];
+      if (s != none) w.vis_entries[out++] = 2 * s + (pi[q] == k ? 0 : 1);
+    }
+    w.vis_count[k] = out - index.offsets[k];
+  });
+}
+
 void lub_lanes_product(LubSolverWork& w, std::span<const Vec3> xv, std::span<const Vec3> xw,
                        std::span<const double> image_vx, double carry) {
   const Vec3 *v = xv.data(), *om = xw.data();
-  Vec3 *pf = w.pair_f.data(), *pti = w.pair_ti.data(), *ptj = w.pair_tj.data();
   const double* img = image_vx.empty() ? nullptr : image_vx.data();
   parallel_for_each(blocks_of(w), block_grain(w.active), [&](std::size_t k) {
     Lanes& b = w.lanes[k];
@@ -114,14 +149,11 @@ void lub_lanes_product(LubSolverWork& w, std::span<const Vec3> xv, std::span<con
       in[6][e] = wj.x, in[7][e] = wj.y, in[8][e] = wj.z;
     }
     law_lanes(b, in);
-    const int used = used_in(w, k);
-    for (int e = 0; e < used; ++e) {
-      const uint32_t q = b.q[e];
-      pf[q] = {b.out[0][e], b.out[1][e], b.out[2][e]};
-      pti[q] = {b.out[3][e], b.out[4][e], b.out[5][e]};
-      ptj[q] = {b.out[6][e], b.out[7][e], b.out[8][e]};
-    }
   });
+}
+
+void lub_lanes_diagonal(LubSolverWork& w, double s) {
+  parallel_for_each(blocks_of(w), block_grain(w.active), [&](std::size_t k) { diagonal_lanes(w.lanes[k], s); });
 }
 
 void lub_lanes_start_applied(LubSolverWork& w) {
