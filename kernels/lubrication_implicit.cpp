@@ -196,7 +196,7 @@ struct Solver {
       w.z_w[k] = in.omega[k] + w.x_w[k] * par.theta;
     });
     apply(w.z_v, w.z_w, w.q_v, w.q_w, 0, 1, true);  // R (u- + theta x0)
-    lub_lanes_start_applied(w);  // the applied forces start at f(u- + theta x0)
+    lub_lanes_start_applied(w);                     // the applied forces start at f(u- + theta x0)
     parallel_for_each(n, particle_grain_for(n), [&](std::size_t k) {
       if (!free(k)) {
         w.b_v[k] = w.b_w[k] = w.r_v[k] = w.r_w[k] = {};

@@ -12,9 +12,9 @@ namespace densus {
 // Scratch of the solve (sized on first use) and its statistics.
 struct LubSolverWork {
   std::vector<Vec3> x_v, x_w, r_v, r_w, z_v, z_w, p_v, p_w, q_v, q_w, b_v, b_w;
-  std::vector<double> block_inv;               // 12 per sphere: inverse translation and rotation blocks (upper)
-  std::vector<Vec3> pair_n;                    // per pair: n of this step
-  std::vector<double> pair_l;                  // per pair: levers a_i + h/2, a_j + h/2
+  std::vector<double> block_inv;  // 12 per sphere: inverse translation and rotation blocks (upper)
+  std::vector<Vec3> pair_n;       // per pair: n of this step
+  std::vector<double> pair_l;     // per pair: levers a_i + h/2, a_j + h/2
   // The viscous pairs of this step packed once per step, in pair order, 16 per block in structure-of-arrays
   // lanes (kernels/lubrication_product.hpp): what every product reads, what it wrote, and the applied forces
   // summed over the solve.
@@ -28,12 +28,12 @@ struct LubSolverWork {
     uint32_t q[n], a[n], b[n];
   };
   std::vector<Lanes> lanes;
-  std::size_t active = 0;  // viscous pairs packed (the last block's lanes past it are inert copies)
+  std::size_t active = 0;      // viscous pairs packed (the last block's lanes past it are inert copies)
   std::vector<uint32_t> slot;  // per pair: its lane (block 16 + lane), or none: not viscous
   // Per sphere, its viscous pairs in the CSR order (PairIndex), each as 2 slot + (0: the sphere is i, 1: j), at
   // the CSR's own offsets: sphere k's are vis_entries[offsets[k], offsets[k] + vis_count[k]).
   std::vector<uint32_t> vis_count, vis_entries;
-  std::vector<double> partial;                 // per-block partial sums of a dot product
+  std::vector<double> partial;  // per-block partial sums of a dot product
   int last_iterations = 0;
   double last_residual = 0;  // relative: |M^-1 r| / |x| in the kinetic-energy norm
   int64_t solves = 0, iterations = 0;
