@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "kernels/grain.hpp"
+#include "kernels/lubrication_product.hpp"
 
 namespace densus {
 namespace {
@@ -20,6 +21,14 @@ struct Sym3 {
     xy += beta * n.x * n.y;
     xz += beta * n.x * n.z;
     yz += beta * n.y * n.z;
+  }
+  void add_terms(const double (*d)[LubSolverWork::Lanes::n], int e) {  // a pair's terms (lub_lanes_diagonal)
+    xx += d[0][e];
+    yy += d[1][e];
+    zz += d[2][e];
+    xy += d[3][e];
+    xz += d[4][e];
+    yz += d[5][e];
   }
   Sym3 inverse() const {  // adjugate over determinant (the blocks are positive definite: M > 0)
     Sym3 r;
@@ -70,61 +79,37 @@ struct Solver {
       w.pair_l[2 * q] = ra + 0.5 * h;
       w.pair_l[2 * q + 1] = rb + 0.5 * h;
       if (!viscous(q)) {
-        w.pair_f[q] = w.pair_ti[q] = w.pair_tj[q] = {};
         if (!(par.normal && par.viscoelastic)) p.f_normal[q] = {};
         p.f_shear[q] = p.torque_i[q] = p.torque_j[q] = {};
       }
     });
-    w.active.clear();
-    w.active.reserve(m);  // no allocation in the step loop once sized (tests/test_step_alloc.cpp)
+    lub_lanes_clear(w, m);  // no allocation in the step loop once sized (tests/test_step_alloc.cpp)
     for (std::size_t q = 0; q < m; ++q) {
       if (!viscous(q)) continue;
       const double* c = &p.coef[4 * q];
-      w.active.push_back({uint32_t(q), p.i[q], p.j[q], w.pair_l[2 * q], w.pair_l[2 * q + 1], w.pair_n[q],
-                          {normal_inst ? c[0] : 0.0, c[1], c[2], c[3]}});
+      lub_lanes_push(w, uint32_t(q), p.i[q], p.j[q], w.pair_n[q], w.pair_l[2 * q], w.pair_l[2 * q + 1],
+                     normal_inst ? c[0] : 0.0, c[1], c[2], c[3]);
     }
-  }
-
-  // The applied forces of pair q (f_shear holds the normal part too until forces() splits it) += c times
-  // its last product.
-  void accumulate(std::size_t q, double c) const {
-    p.f_shear[q] += w.pair_f[q] * c;
-    p.torque_i[q] += w.pair_ti[q] * c;
-    p.torque_j[q] += w.pair_tj[q] * c;
+    lub_lanes_finish(w);
+    lub_lanes_index(w, in.index, p.i);
   }
 
   // out = ms M x + rs R x on free spheres (0 on glued ones), R x gathered in the CSR order; A x with
   // ms = 1, rs = theta dt. With `velocities` (x are velocities, not increments) j's Lees-Edwards image jump
   // is added: the drag is affine in the velocities, linear in their increments. carry != 0: before a pair's
-  // product is overwritten, carry times it is added to the pair's applied forces (see forces()).
+  // product is overwritten, carry times it is added to the pair's applied forces (f_shear holds the normal
+  // part too until forces() splits it; see forces()). The pair law runs over the packed lanes
+  // (kernels/lubrication_product.hpp).
   void apply(std::span<const Vec3> xv, std::span<const Vec3> xw, std::span<Vec3> ov, std::span<Vec3> ow, double ms,
              double rs, bool velocities = false, double carry = 0) {
-    const std::size_t na = w.active.size();
-    parallel_for_each(na, pair_grain_for(na), [&](std::size_t e) {
-      const LubSolverWork::Active& ap = w.active[e];
-      if (carry != 0) accumulate(ap.q, carry);
-      const PairViscous v = viscous_pair(par, ap.c, 1.0, normal_inst, ap.n, ap.li, ap.lj, xv[ap.a], xw[ap.a],
-                                         velocities ? image_velocity(p, ap.q, xv[ap.b]) : xv[ap.b], xw[ap.b]);
-      w.pair_f[ap.q] = v.f_normal + v.f_shear;
-      w.pair_ti[ap.q] = v.torque_i;
-      w.pair_tj[ap.q] = v.torque_j;
-    });
+    lub_lanes_product(w, xv, xw, velocities ? p.image_vx : std::span<const double>(), carry);
     parallel_for_each(n, particle_grain_for(n), [&](std::size_t k) {
       if (!free(k)) {
         ov[k] = ow[k] = {};
         return;
       }
-      Vec3 f, t;  // -R x on k
-      for (uint32_t e = in.index.offsets[k]; e < in.index.offsets[k + 1]; ++e) {
-        const uint32_t q = in.index.entries[e];
-        if (p.i[q] == k) {
-          f += w.pair_f[q];
-          t += w.pair_ti[q];
-        } else {
-          f -= w.pair_f[q];
-          t += w.pair_tj[q];
-        }
-      }
+      Vec3 f, t;  // -R x on k (the other pairs' terms are zero: skipped)
+      lub_lanes_gather(w, in.index, k, f, t);
       ov[k] = xv[k] * (ms * in.mass[k]) - f * rs;
       ow[k] = xw[k] * (ms * in.inertia[k]) - t * rs;
     });
@@ -164,22 +149,17 @@ struct Solver {
   // Inverse diagonal blocks of A: m I + theta dt sum (nu_s P + nu_n n n) and
   // I I + theta dt sum ((nu_s l^2 + nu_r) P + nu_t n n), P = I - n n.
   void blocks() {
-    const double s = par.theta * par.dt;
+    lub_lanes_diagonal(w, par.theta * par.dt);
     parallel_for_each(n, particle_grain_for(n), [&](std::size_t k) {
       double* out = &w.block_inv[12 * k];
       Sym3 bt, br;
       bt.add(in.mass[k], 0, {});
       br.add(in.inertia[k], 0, {});
-      for (uint32_t e = in.index.offsets[k]; e < in.index.offsets[k + 1]; ++e) {
-        const uint32_t q = in.index.entries[e];
-        if (!viscous(q)) continue;
-        const double* c = &p.coef[4 * q];
-        const double l = w.pair_l[2 * q + (p.i[q] == k ? 0 : 1)];
-        const Vec3& nn = w.pair_n[q];
-        const double cn = normal_inst ? c[0] : 0.0;
-        bt.add(s * c[1], s * (cn - c[1]), nn);
-        const double roll = c[1] * l * l + c[2];
-        br.add(s * roll, s * (c[3] - roll), nn);
+      const uint32_t begin = in.index.offsets[k];
+      for (uint32_t x = begin; x < begin + w.vis_count[k]; ++x) {  // the viscous pairs in the CSR order
+        const LaneEntry r = lane_entry(w, w.vis_entries[x]);
+        bt.add_terms(r.b.diag, r.e);
+        br.add_terms(r.b.diag + (r.j ? 12 : 6), r.e);
       }
       const Sym3 it = bt.inverse(), ir = br.inverse();
       const double v[12] = {it.xx, it.yy, it.zz, it.xy, it.xz, it.yz, ir.xx, ir.yy, ir.zz, ir.xy, ir.xz, ir.yz};
@@ -200,9 +180,6 @@ struct Solver {
       v->resize(n);
     w.block_inv.resize(12 * n);
     const std::size_t m = p.i.size();
-    w.pair_f.resize(m);
-    w.pair_ti.resize(m);
-    w.pair_tj.resize(m);
     const double dt = par.dt;
     geometry();
     // f_other gathered from the contact, plate and Maxwell terms (into b).
@@ -219,13 +196,7 @@ struct Solver {
       w.z_w[k] = in.omega[k] + w.x_w[k] * par.theta;
     });
     apply(w.z_v, w.z_w, w.q_v, w.q_w, 0, 1, true);  // R (u- + theta x0)
-    const std::size_t na = w.active.size();
-    parallel_for_each(na, pair_grain_for(na), [&](std::size_t e) {  // the applied forces start at f(u- + theta x0)
-      const uint32_t q = w.active[e].q;
-      p.f_shear[q] = w.pair_f[q];
-      p.torque_i[q] = w.pair_ti[q];
-      p.torque_j[q] = w.pair_tj[q];
-    });
+    lub_lanes_start_applied(w);                     // the applied forces start at f(u- + theta x0)
     parallel_for_each(n, particle_grain_for(n), [&](std::size_t k) {
       if (!free(k)) {
         w.b_v[k] = w.b_w[k] = w.r_v[k] = w.r_w[k] = {};
@@ -251,7 +222,7 @@ struct Solver {
     ++w.solves;
     w.last_iterations = 0;
     w.last_residual = 0;
-    if (!(bm > 0) && !(xm > 0)) return;  // x0 = 0 and nothing drives the free spheres: Delta = 0
+    if (!(bm > 0) && !(xm > 0)) return lub_lanes_write_applied(w, p.f_shear, p.torque_i, p.torque_j);  // Delta = 0
     const double tol2 = par.tolerance * par.tolerance;
     w.p_v = w.z_v;
     w.p_w = w.z_w;
@@ -286,8 +257,8 @@ struct Solver {
       });
       ++it;
     }
-    if (it > 0)
-      parallel_for_each(na, pair_grain_for(na), [&](std::size_t e) { accumulate(w.active[e].q, par.theta * alpha); });
+    if (it > 0) lub_lanes_carry(w, par.theta * alpha);
+    lub_lanes_write_applied(w, p.f_shear, p.torque_i, p.torque_j);
     w.last_iterations = it;
     w.last_residual = xm > 0 ? std::sqrt(rm / xm) : 0.0;
     w.iterations += it;
@@ -303,16 +274,16 @@ struct Solver {
       w.z_w[k] = in.omega[k] + w.x_w[k] * par.theta;
     });
     if (par.normal && par.viscoelastic) return;  // f_normal is the Maxwell film's; f_shear holds the drag alone
-    const std::size_t na = w.active.size();
-    parallel_for_each(na, pair_grain_for(na), [&](std::size_t e) {
-      const LubSolverWork::Active& ap = w.active[e];
-      const uint32_t q = ap.q;
+    const std::size_t m = p.i.size();
+    parallel_for_each(m, pair_grain_for(m), [&](std::size_t q) {
+      if (!viscous(q)) return;
       if (!normal_inst) {
         p.f_normal[q] = {};
         return;
       }
-      const double fn = densus::dot(p.f_shear[q], ap.n);
-      p.f_normal[q] = ap.n * fn;
+      const Vec3& nq = w.pair_n[q];
+      const double fn = densus::dot(p.f_shear[q], nq);
+      p.f_normal[q] = nq * fn;
       p.f_shear[q] -= p.f_normal[q];
       p.fn_state[q] = -fn;
     });
