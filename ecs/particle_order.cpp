@@ -25,8 +25,8 @@ struct SwapRule {
   Swap rule;
 };
 constexpr SwapRule swap_rules[] = {
-    {"spring", "", Swap::negate},        {"normal", "", Swap::negate},
-    {"branch", "", Swap::negate},        {"gap", "", Swap::same},
+    {"spring", "", Swap::negate},        {"branch", "", Swap::negate},
+    {"gap", "", Swap::same},
     {"f_contact", "", Swap::negate},     {"t_contact_i", "t_contact_j", Swap::partner},
     {"t_contact_j", "t_contact_i", Swap::partner}, {"contact", "", Swap::same},
     {"lub_fn", "", Swap::same},          {"f_lub_normal", "", Swap::negate},
