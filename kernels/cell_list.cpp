@@ -184,19 +184,12 @@ PairCandidates find_pairs_cells(const Box& box, std::span<const Vec3> pos, std::
         const double ra = radius[a];
         const int cell_a = cell_of[a];
         const int ix = cell_a / (g.ny * g.nz), iy = (cell_a / g.nz) % g.ny, iz = cell_a % g.nz;
-        // distinct neighbour columns along x and z with their image shifts
+        // distinct neighbour columns along x and z (fewer than 3 cells on an axis: each once)
         int xs[3], zs[3], nxs = 0, nzs = 0;
-        double sx[3], sz[3];
         for (int d = -1; d <= 1; ++d) {
           const int x = (ix + d + g.nx) % g.nx, z = (iz + d + g.nz) % g.nz;
-          if (std::find(xs, xs + nxs, x) == xs + nxs) {
-            sx[nxs] = ix + d < 0 ? -box.Lx : (ix + d >= g.nx ? box.Lx : 0.0);
-            xs[nxs++] = x;
-          }
-          if (std::find(zs, zs + nzs, z) == zs + nzs) {
-            sz[nzs] = iz + d < 0 ? -box.Lz : (iz + d >= g.nz ? box.Lz : 0.0);
-            zs[nzs++] = z;
-          }
+          if (std::find(xs, xs + nxs, x) == xs + nxs) xs[nxs++] = x;
+          if (std::find(zs, zs + nzs, z) == zs + nzs) zs[nzs++] = z;
         }
         js.clear();
         // Lees-Edwards: the row above the top one is the bottom row's image at +Ly, shifted by +le_offset
@@ -226,13 +219,7 @@ PairCandidates find_pairs_cells(const Box& box, std::span<const Vec3> pos, std::
               for (uint32_t m = start[cc]; m < start[cc + 1]; ++m) {
                 const uint32_t b = members[m];
                 if (b <= a) continue;
-                Vec3 d = cpos[m] - pa;
-                if (shifted) {
-                  d.x += sx[u];
-                  d.z += sz[w];
-                } else {
-                  d = box.min_image(d);
-                }
+                const Vec3 d = box.min_image(cpos[m] - pa);
                 const double reach = (ra + crad[m]) * range_factor + skin;
                 if (norm2(d) < reach * reach) js.push_back(b);
               }

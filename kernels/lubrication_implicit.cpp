@@ -179,7 +179,6 @@ struct Solver {
     for (auto* v : {&w.x_v, &w.x_w, &w.r_v, &w.r_w, &w.z_v, &w.z_w, &w.p_v, &w.p_w, &w.q_v, &w.q_w, &w.b_v, &w.b_w})
       v->resize(n);
     w.block_inv.resize(12 * n);
-    const std::size_t m = p.i.size();
     const double dt = par.dt;
     geometry();
     // f_other gathered from the contact, plate and Maxwell terms (into b).

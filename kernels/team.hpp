@@ -9,8 +9,8 @@
 // every loop of a step gives a thread the same particles and the pairs of about the same particles (the
 // pairs are sorted by their first particle): the data stay in that core's cache from loop to loop and from
 // step to step. A thread done with its share takes the chunks left in the others' (from their counters), so
-// a team thread that is not running (asleep, or preempted on a busy machine) never holds the caller up: the
-// caller then runs those chunks itself. Results never depend on who
+// a team thread that has not entered the loop (asleep, or not scheduled on a busy machine) never holds the
+// caller up: the caller then runs those chunks itself. (A thread preempted after it entered is waited for.) Results never depend on who
 // runs a chunk: every kernel writes per item, and reductions keep a fixed tree (fixed_reduce).
 //
 // Synchronisation, all in std::atomic (ThreadSanitizer follows it, tests/tsan_canary.cpp):
