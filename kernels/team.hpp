@@ -77,7 +77,7 @@ class Team {
     error_ = nullptr;
     failed_.store(false, std::memory_order_relaxed);
     for (std::size_t t = 0; t < T; ++t) share_[t].next.store(t * chunks / T, std::memory_order_relaxed);
-    entered_.store(0, std::memory_order_relaxed);
+    if constexpr (team_deals_chunks) entered_.store(0, std::memory_order_relaxed);  // read only under TSan
     ++loops_;
     const uint32_t g = ++generation_;
     ticket_.store(uint64_t(g) << 32, std::memory_order_release);
@@ -160,7 +160,7 @@ class Team {
         in = ticket_.compare_exchange_weak(tk, tk + 1, std::memory_order_acquire, std::memory_order_relaxed);
       if (!in) continue;  // that loop is over (its chunks were run without this thread)
       if (t < helpers_) {
-        entered_.fetch_add(1, std::memory_order_relaxed);
+        if constexpr (team_deals_chunks) entered_.fetch_add(1, std::memory_order_relaxed);
         work(t + 1);
       }
       ticket_.fetch_sub(1, std::memory_order_release);
