@@ -2,10 +2,14 @@
 // DEM-PFV-check protocol): p = 1 on the bottom plate, 0 on the top, particles at rest, k = eta Q H / (A dp),
 // for each conductance floor (fluid.conductance_floor: 1e-2, 1e-4 and 0 of the median), against
 // Kozeny-Carman k = d^2 n^3 / (180 (1 - n)^2) (d the Sauter diameter, n the porosity between the plates).
-// Usage: densus_permeability SCENE.toml [section.key=value ...]   (e.g. particles.file=run.h5
+// Usage: densus_permeability [--throats FILE] SCENE.toml [section.key=value ...]   (e.g. particles.file=run.h5
 // prepare.enabled=false); prints one line per floor, the last "k ..." line is the scene's own floor.
+// --throats FILE: one CSV row per throat at the scene's floor (bench/peers/permeability.sh compares them with
+// YADE's, throat by throat): the particle ids of both pores' slots (-1 bottom plate, -2 top plate), fluid
+// area, hydraulic radius, length, conductance.
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -15,14 +19,35 @@
 
 using namespace densus;
 
+namespace {
+void write_throats(const char* path, const PoreNetwork& net) {
+  std::FILE* f = std::fopen(path, "w");
+  if (!f) throw std::runtime_error(std::string("cannot write ") + path);
+  std::fprintf(f, "a0,a1,a2,a3,b0,b1,b2,b3,fluid_area,hydraulic_radius,length,conductance\n");
+  for (std::size_t t = 0; t < net.conductance.size(); ++t) {
+    for (const int32_t pore : {net.throat_a[t], net.throat_b[t]})
+      for (const int32_t s : net.source[std::size_t(pore)]) std::fprintf(f, "%d,", s);
+    std::fprintf(f, "%.17g,%.17g,%.17g,%.17g\n", net.fluid_area[t], net.hydraulic_radius[t], net.length[t],
+                 net.conductance[t]);
+  }
+  if (std::fclose(f) != 0) throw std::runtime_error(std::string("cannot write ") + path);
+}
+}  // namespace
+
 int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: densus_permeability SCENE.toml [section.key=value ...]\n");
+  int first = 1;
+  const char* throats = nullptr;
+  if (argc > 2 && std::string(argv[1]) == "--throats") {
+    throats = argv[2];
+    first = 3;
+  }
+  if (argc <= first) {
+    std::fprintf(stderr, "usage: densus_permeability [--throats FILE] SCENE.toml [section.key=value ...]\n");
     return 2;
   }
   try {
-    Scene scene = load_scene_file(argv[1]);
-    for (int a = 2; a < argc; ++a) scene.set(argv[a]);
+    Scene scene = load_scene_file(argv[first]);
+    for (int a = first + 1; a < argc; ++a) scene.set(argv[a]);
     Simulation sim(std::move(scene), RunOptions{});
     sim.setup_particles();
     const World& w = sim.world();
@@ -53,6 +78,7 @@ int main(int argc, char** argv) {
           "(Q_in + Q_out) / Q = %.1e\n",
           floor == set.flow.clamp_lo ? "k scene" : "k", floor, k, k / (fp.alpha * k_kc), f.report().network.clamped_low,
           f.report().throats, (q_top + q_bottom) / q_top);
+      if (throats && floor == set.flow.clamp_lo) write_throats(throats, f.network());
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "densus_permeability: %s\n", e.what());

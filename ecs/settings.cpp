@@ -118,6 +118,7 @@ Settings derive_settings(const Scene& s) {
     t.flow.bc[b] = {bc == "pressure", s.real(std::string(side[b]) + "_pressure")};
   }
   t.flow.clamp_lo = s.real("fluid.conductance_floor");
+  t.flow.clamp_hi = s.real("fluid.conductance_ceiling");
   const std::string rebuild = s.text("fluid.rebuild");
   if (rebuild != "displacement" && rebuild != "edges")
     throw SceneError(s.at("fluid.rebuild") + "expected \"displacement\" or \"edges\", got \"" + rebuild + "\"");
@@ -150,7 +151,7 @@ std::string describe(const Settings& s) {
       << ", top "
       << (s.flow.bc[1].pressure ? "p = " + std::to_string(s.flow.bc[1].value) + " Pa" : std::string("no flux"))
       << ", gradient (" << s.flow.gradient.x << ", " << s.flow.gradient.z << ") Pa/m, conductance floor "
-      << s.flow.clamp_lo << " x median\n";
+      << s.flow.clamp_lo << " and ceiling " << s.flow.clamp_hi << " x median\n";
   for (const auto& w : s.warnings) o << "warning: " << w << "\n";
   return o.str();
 }

@@ -190,23 +190,27 @@ ThroatGeometry throat_geometry(const std::array<Vec3, 4>& x, const std::array<do
   }
   g.fluid_area = g.area - cut_total;
 
-  // Hydraulic radius over the double pyramid (polygon, x_i) + (polygon, x_j): sphere sectors r^3 Omega/3
-  // and surfaces r^2 Omega, Omega summed over the lateral faces not incident to the sphere's vertex.
+  // Hydraulic radius R_h = fluid volume / solid surface of the throat region (Chareyre et al. 2012, Transp.
+  // Porous Media 94, section 2.2): the region is split into the tetrahedra (q_e, q_e+1, x_i, x_j) around the
+  // axis between the two pore centres, one per polygon edge. Sphere e owns the sectors of the two tetrahedra
+  // incident to it, r^3 Omega/3 and r^2 Omega with Omega the solid angle of (q_n, x_i, x_j) seen from q_e for
+  // its two polygon neighbours q_n. The region's volume is |S . (x_i - x_j)|/3, the sum of the tetrahedra.
+  // Splitting by the pyramids (facet, x_i) and (facet, x_j) gives the same sectors only when the segment
+  // x_i x_j crosses the facet; elsewhere (flat cells, power centres outside their cell) it overcounts the
+  // solid and zeroes R_h.
   double solid_volume = 0;
   for (int e = 0; e < nq; ++e) {
     if (rq[e] <= 0) continue;
-    double om = 0;
-    for (int f = 0; f < nq; ++f) {
-      const int f1 = (f + 1) % nq;
-      if (f == e || f1 == e) continue;
-      om += solid_angle(q[e], q[f], q[f1], centre_i) + solid_angle(q[e], q[f], q[f1], centre_j);
-    }
+    const Vec3 &prev = q[(e + nq - 1) % nq], &next = q[(e + 1) % nq];
+    const double om = solid_angle(q[e], prev, centre_i, centre_j) + solid_angle(q[e], next, centre_i, centre_j);
     solid_volume += rq[e] * rq[e] * rq[e] * om / 3;
     g.solid[std::size_t(tag[e])] += rq[e] * rq[e] * om;
   }
-  if (plate_slot >= 0) {  // no-slip plate: the pyramids' faces on the plane (edge b' a' with each apex)
-    const Vec3 &b = q[2], &a = q[3];
-    g.solid[std::size_t(plate_slot)] += 0.5 * (norm(cross(a - b, centre_i - b)) + norm(cross(a - b, centre_j - b)));
+  if (plate_slot >= 0) {
+    // No-slip plate: its part of the region's boundary is the flat tetrahedron (b', a', x_i, x_j) on the
+    // plane (both power centres lie on it), the quadrilateral of diagonals b' a' and x_i x_j.
+    const Vec3 d = centre_i - centre_j, e = q[3] - q[2];
+    g.solid[std::size_t(plate_slot)] += 0.5 * std::abs(d.z * e.x - d.x * e.z);
   }
   for (double s : g.solid) g.solid_total += s;
   const double fluid_volume = std::max(std::abs(dot(S, centre_i - centre_j)) / 3 - solid_volume, 0.0);

@@ -47,11 +47,11 @@ struct ThroatGeometry {
   Vec3 normal;                    // unit normal pointing into cell i
   double area = 0;                // facet area (a plate corner: the quad down to the plate plane)
   double fluid_area = 0;          // area minus the spheres' cuts (can be < 0 only with overlapping pairs)
-  double hydraulic_radius = 0;    // fluid volume / solid surface of the double pyramid (facet, x_i, x_j)
+  double hydraulic_radius = 0;    // fluid volume / solid surface of the tetrahedra (edge, x_i, x_j) of the facet
   double length = 0;              // |x_i - x_j| (not floored here)
   double projected_area = 0;      // |n_y|/2 of the facet (used when the opposite slot is a plate)
   std::array<double, 4> cut{};    // per cell slot: area of the sphere's cut in the facet (0 off the facet)
-  std::array<double, 4> solid{};  // per cell slot: solid surface in the double pyramid (plate: no-slip wall)
+  std::array<double, 4> solid{};  // per cell slot: solid surface in the throat region (plate: no-slip wall)
   double solid_total = 0;
 };
 

@@ -22,9 +22,11 @@ struct FlowParams {
   double alpha = 1;                         // conductance factor of eq. 3 (paper: 100 to shorten transients)
   PlateBc bc[2] = {{false, 0}, {true, 0}};  // reference scene: no flux at the bottom, p = 0 at the top
   Vec3 gradient;                            // macroscopic pressure gradient along the periodic x and z (y ignored)
-  // Documented clamps: K in [clamp_lo, clamp_hi] x the median K (YADE's clampKValues bounds), and the throat
-  // length floored at min_length x the mean radius (co-spherical cells of lattices put power centres together).
-  double clamp_lo = 1e-4, clamp_hi = 1e2, min_length = 1e-3;
+  // Documented clamps: K in [clamp_lo, clamp_hi] x the median K (scene keys fluid.conductance_floor and
+  // fluid.conductance_ceiling; YADE's clampKValues bounds [1e-4, 1e2] refer to a mean of its own instead),
+  // and the throat length floored at min_length x the mean radius (co-spherical cells of lattices put power
+  // centres together).
+  double clamp_lo = 1e-4, clamp_hi = 1e4, min_length = 1e-3;
   bool viscous_drag = true;  // false: the pressure (buoyancy-like) part of the fluid force only
 };
 

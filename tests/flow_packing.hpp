@@ -111,6 +111,29 @@ inline Packing cubic_lattice(int n, double a, double l, double jitter, unsigned 
   return p;
 }
 
+// Face-centred cubic lattice of spheres of radius a, conventional cell side c, n x n x n cells (4 spheres
+// each), the plates max(c/4, 1.05 a) from the outer layers (bench/peers/packings.py builds the same lattice);
+// `jitter` (in units of a) displaces every centre uniformly at random.
+inline Packing fcc_lattice(int n, double a, double c, double jitter, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const double basis[4][3] = {{0, 0, 0}, {0.5, 0.5, 0}, {0.5, 0, 0.5}, {0, 0.5, 0.5}};
+  const double y0 = std::max(0.25 * c, 1.05 * a);
+  Packing p;
+  p.box.Lx = p.box.Lz = n * c;
+  p.y_bottom = 0;
+  p.y_top = (n - 0.5) * c + 2 * y0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k)
+        for (const auto& b : basis) {
+          p.pos.push_back({(i + b[0] + 0.25) * c + jitter * a * u(rng), y0 + (j + b[1]) * c + jitter * a * u(rng),
+                           (k + b[2] + 0.25) * c + jitter * a * u(rng)});
+          p.radius.push_back(a);
+        }
+  return p;
+}
+
 // Independent standard normal velocity components.
 inline std::vector<Vec3> random_velocities(std::size_t n, unsigned seed) {
   std::mt19937_64 rng(seed);

@@ -160,8 +160,8 @@ TEST(PoreFlow, PermeabilityKozenyCarman) {
     const double k2 = permeability(p, 1.0, 1e-2), k0 = permeability(p, 1.0, 0.0, 1e-6);
     std::printf("KC: phi %.3f porosity %.3f k %.5g k_KC %.5g ratio %.3f (floor 1e-2: %.3f, 0: %.3f)\n", phi, n, k, kc,
                 k / kc, k2 / kc, k0 / kc);
-    EXPECT_GT(k / kc, 0.3);  // measured 0.64-0.72 (bench/RESULTS.md)
-    EXPECT_LT(k / kc, 3);
+    EXPECT_GT(k / kc, 0.8);  // measured 1.02 (phi 0.62) to 1.46 (phi 0.45) (bench/RESULTS.md)
+    EXPECT_LT(k / kc, 2);
     EXPECT_NEAR(k2 / k, 1, 0.05);
     EXPECT_GE(k2, k);  // a higher floor only opens throats
     EXPECT_NEAR(k0 / k, 1, 0.01);
@@ -169,15 +169,60 @@ TEST(PoreFlow, PermeabilityKozenyCarman) {
 }
 
 // Zick & Homsy (1982) simple cubic arrays: k = 2 a^2 / (9 phi K), K from their table (pfv.md section 7).
+// The pore network overestimates the Stokes permeability of loose arrays and approaches it as they densify:
+// measured 4.6 at phi 0.125 down to 1.36 at 0.45, as YADE's FlowEngine gives on the same lattices
+// (bench/RESULTS.md, DEM-PFV permeability against the reference implementation).
 TEST(PoreFlow, PermeabilityZickHomsy) {
   const double phis[] = {0.125, 0.216, 0.343, 0.45}, Ks[] = {4.292, 7.442, 15.4, 28.1};
+  double last = 1e300;
   for (int c = 0; c < 4; ++c) {
     const double a = 1, l = a * std::cbrt(4 * M_PI / (3 * phis[c]));
     const Packing p = densus::testing::cubic_lattice(4, a, l, 1e-3, 3);
     const double k = permeability(p, 1.0), kzh = 2 * a * a / (9 * phis[c] * Ks[c]);
     std::printf("ZH: phi %.3f k %.5g k_ZH %.5g ratio %.3f\n", phis[c], k, kzh, k / kzh);
-    EXPECT_GT(k / kzh, 0.2);  // measured 1.57 at phi 0.125 down to 0.33 at 0.45 (bench/RESULTS.md)
-    EXPECT_LT(k / kzh, 5);
+    EXPECT_GT(k / kzh, 1.0);
+    EXPECT_LT(k / kzh, 6);
+    EXPECT_LT(k / kzh, last);  // closer to Stokes at every denser array
+    last = k / kzh;
+  }
+}
+
+// The permeability of lattices does not depend on the jitter that breaks their co-spherical cells (the
+// regular triangulation splits each cube or octahedron arbitrarily; the throats between the pieces have
+// coincident power centres, conductances at the ceiling, and join them): within 0.5 % from 1e-4 to 1e-2.
+TEST(PoreFlow, LatticePermeabilityIndependentOfJitter) {
+  const double a = 0.025;
+  for (int kind = 0; kind < 3; ++kind) {
+    double lo = 1e300, hi = 0;
+    for (double jitter : {1e-4, 1e-3, 1e-2}) {
+      Packing p;
+      if (kind < 2) {
+        const double phi = kind == 0 ? 0.22 : 0.34, l = a * std::cbrt(4 * M_PI / (3 * phi));
+        p = densus::testing::cubic_lattice(8, a, l, jitter * a / l, 5);  // its jitter is in spacings
+      } else {
+        p = densus::testing::fcc_lattice(5, a, a * std::cbrt(16 * M_PI / (3 * 0.6)), jitter, 5);
+      }
+      const double k = permeability(p, 1.0);
+      lo = std::min(lo, k), hi = std::max(hi, k);
+    }
+    std::printf("lattice %d: k from %.6g to %.6g (%.3f %%)\n", kind, lo, hi, 100 * (hi / lo - 1));
+    EXPECT_LT(hi / lo - 1, 0.005) << (kind == 0 ? "SC 0.22" : kind == 1 ? "SC 0.34" : "FCC 0.60");
+  }
+}
+
+// The reference implementation on the same lattices: YADE 2023.02a's PeriodicFlowEngine (bench/peers/
+// permeability.sh, x and z periodic, p = 1 / 0 on no-slip plates, eta = alpha = 1) gives k = 2.434884e-4 m^2
+// (SC, phi 0.22) and 5.363425e-5 m^2 (SC, phi 0.34) for 8^3 spheres of radius 0.025 m at a jitter of 1e-3
+// radii; densus's network, built from its own triangulation and geometry, gives the same k within 1 %.
+TEST(PoreFlow, LatticePermeabilityAsTheReferenceImplementation) {
+  const double a = 0.025;
+  const double phis[] = {0.22, 0.34}, yade[] = {2.434884e-4, 5.363425e-5};
+  for (int c = 0; c < 2; ++c) {
+    const double l = a * std::cbrt(4 * M_PI / (3 * phis[c]));
+    const Packing p = densus::testing::cubic_lattice(8, a, l, 1e-3 * a / l, 9);
+    const double k = permeability(p, 1.0);
+    std::printf("SC %.2f: k %.7g, YADE %.7g, ratio %.5f\n", phis[c], k, yade[c], k / yade[c]);
+    EXPECT_NEAR(k / yade[c], 1.0, 0.01);
   }
 }
 

@@ -113,6 +113,11 @@ const std::vector<KeySpec>& scene_schema() {
        "throat conductances below this fraction of the median are raised to it (YADE: 1e-4, unstable here); nearly "
        "closed pores "
        "stiffen the explicit coupling (see max_dt_D_fluid)"},
+      {"fluid.conductance_ceiling", K::real, "1e4", 1, 1e12, "",
+       "throat conductances above this multiple of the median are lowered to it: throats between pores whose "
+       "power centres (nearly) coincide, as in the co-spherical cells of lattices, join those pores; at 1e4 "
+       "the permeability of SC and FCC lattices matches YADE's FlowEngine to 0.2 % and moves by less than "
+       "0.4 % under a 1e-4 to 1e-2 jitter (bench/RESULTS.md)"},
       {"fluid.rebuild", K::string, "\"displacement\"", 0, 0, "",
        "when the pore network is rebuilt: \"displacement\" (with every pair-list rebuild: a sphere moved "
        "min(skin/2, lubrication.rebuild_displacement)) or \"edges\" (a pore edge changed by 2 "
