@@ -1,4 +1,4 @@
-// Permeability of a packing's pore network under an imposed pressure drop (pfv.md section 7, the
+// Permeability of a packing's pore network under an imposed pressure drop (docs/pore_flow.md section 7, the
 // DEM-PFV-check protocol): p = 1 on the bottom plate, 0 on the top, particles at rest, k = eta Q H / (A dp),
 // for each conductance floor (fluid.conductance_floor: 1e-2, 1e-4 and 0 of the median), against
 // Kozeny-Carman k = d^2 n^3 / (180 (1 - n)^2) (d the Sauter diameter, n the porosity between the plates).

@@ -1,5 +1,5 @@
-// One row of observables (model.md 5): strain, H, plate stresses, mu, phi, the stress parts from the pair
-// and plate virials, the viscous accuracy dt D, kinetic energy and coordination.
+// One row of observables (docs/model.md sections 6-7): strain, H, plate stresses, mu, phi, the stress parts from
+// the pair and plate virials, the viscous accuracy dt D, kinetic energy and coordination.
 #pragma once
 #include "ecs/schedule.hpp"
 

@@ -69,7 +69,7 @@ void derive_from_particles(const Scene& s, const Particles& p, Settings& set) {
   }
   set.Iv = set.normal_stress > 0 ? set.viscosity * set.shear_rate / set.normal_stress : 0;
   check_film_compression(s, set);
-  // Time step: the stiffest element is a sphere on a plate, k = kn_over_r * 2 a_k (model.md 4).
+  // Time step: the stiffest element is a sphere on a plate, k = kn_over_r * 2 a_k (docs/model.md section 4).
   double dt_crit = 1e300;
   long stiff = 0;
   for (std::size_t k = 0; k < p.size(); ++k) {

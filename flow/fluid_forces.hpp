@@ -1,4 +1,4 @@
-// Fluid forces on the particles and plates from the pore pressures (pfv.md section 4, Chareyre et al.
+// Fluid forces on the particles and plates from the pore pressures (docs/pore_flow.md section 4, Chareyre et al.
 // 2012; paper eq. 6): per pore c and slot k a vector u_c[k], fixed at the triangulation build, so that
 // F_k = sum_c p_c u_c[k] costs one multiply-add per (pore, vertex) per step.
 #pragma once

@@ -1,5 +1,5 @@
 // Regular (weighted Delaunay, weights a_k^2) triangulation of the sphere centres in the bi-periodic cell
-// (model.md section 5): periodic images of the spheres near the x and z faces close the mesh, and each
+// (docs/pore_flow.md section 0): periodic images of the spheres near the x and z faces close the mesh, and each
 // plate enters as one fictitious sphere of very large radius whose surface lies on the plate plane
 // (never periodic in y). The triangulation is kept between rebuilds as plain arrays (TriMesh) for the
 // lubrication pair extraction and the pore network. CGAL stays inside triangulation.cpp (pimpl).

@@ -5,7 +5,7 @@
 namespace densus {
 namespace {
 
-// The contact law for one pair (model.md section 2), written for the throughput of the pair loop
+// The contact law for one pair (docs/model.md section 2), written for the throughput of the pair loop
 // (bench/RESULTS.md, "Kernel throughput" and "Vectorised contact kernel"). It is branch-free: both
 // the continuing-contact and the new-contact springs are formed and one is selected, the Coulomb cap
 // is a selected factor (x 1 when not sliding, an exact product), so the loop over a block of pairs

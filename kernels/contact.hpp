@@ -1,4 +1,4 @@
-// Soft-sphere frictional contact with roughness (model.md section 2; Cundall & Strack 1979).
+// Soft-sphere frictional contact with roughness (docs/model.md section 2; Cundall & Strack 1979).
 // A contact exists while the surface gap h < eps = roughness * a (a = mean radius of the pair);
 // overlap delta = eps - h. Normal: k_n delta, k_n = kn_over_r * 2 a_i a_j / (a_i + a_j).
 // Tangential: incremental spring k_s = ratio * k_n on the contact-point slip, carried with the

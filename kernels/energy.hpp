@@ -1,4 +1,4 @@
-// Energy budget of a run (issue 11, item 7): work of the plates = dissipation + change of kinetic and
+// Energy budget of a run (docs/model.md section 11): work of the plates = dissipation + change of kinetic and
 // elastic energy. The pieces, each exact for the discrete force law of kernels/contact.hpp:
 //  - elastic energy of a contact: the normal spring F_n = k_n (eps - h) stores k_n (eps - h)^2 / 2 (F_n is
 //    its -dE/dh, k_n the pair's constant stiffness, eps = roughness * mean radius), the incremental

@@ -1,4 +1,4 @@
-// Run-time guards (issue 11, item 2): pure checks over component spans. Each returns the offending entity
+// Run-time guards (docs/model.md section 12): pure checks over component spans. Each returns the offending entity
 // (the lowest index, or the largest value with ties to the lowest index, so the answer is the same on any
 // thread count) with its values; the caller adds the step and time and turns a tripped guard into an error.
 // Ids in reports are particle ids (Particles::id), not array indices.
@@ -80,7 +80,7 @@ GuardReport guard_kinetic_energy(std::span<const int64_t> id, std::span<const Ve
                                  std::span<const uint8_t> body, double reference, double factor = 100);
 
 // ---- overlaps ---------------------------------------------------------------------------------------
-// Contact spring compression delta = eps - h (model.md section 2), eps = roughness * a, over a: the mean pair
+// Contact spring compression delta = eps - h (docs/model.md section 2), eps = roughness * a, over a: the mean pair
 // radius for sphere pairs, a_k for a sphere on a plate. Reports the largest delta/a if above `bound`.
 GuardReport guard_overlap(std::span<const uint32_t> i, std::span<const uint32_t> j, std::span<const double> gap,
                           std::span<const double> radius, std::span<const int64_t> id, double roughness,
@@ -95,9 +95,9 @@ GuardReport guard_plate_overlap(int plate, std::span<const double> gap, std::spa
 // Returns low_stiffness (a warning) below `bound`; T_y = 0 never warns.
 GuardReport guard_stiffness_number(double stiffness_over_radius, double normal_stress, double bound = 100);
 
-// Set-up: the stress scale of the lubrication films (issue 11). The stiffness number above sees only T_y, but at a
+// Set-up: the stress scale of the lubrication films. The stiffness number above sees only T_y, but at a
 // high viscosity or rate the films load the springs far more (through the Maxwell element the film force
-// compresses the same k_n as the contact, model.md section 3). The film force a pair ends up carrying is what the
+// compresses the same k_n as the contact, docs/model.md section 3). The film force a pair ends up carrying is what the
 // flow drives into it, a multiple of the viscous stress eta gammadot times (2a)^2, so
 //   delta/a ~ C eta gammadot / (k_n/a),   C = 270,
 // C measured on the stability map (bench/RESULTS.md, Reliability IV; N = 200, I = 0.14): the largest overlaps

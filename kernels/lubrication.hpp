@@ -1,10 +1,10 @@
-// Pair lubrication (model.md section 3; paper eqs. 5-13), one evaluator per term, all frame invariant.
+// Pair lubrication (docs/model.md section 3; paper eqs. 8-16), one evaluator per term, all frame invariant.
 // Conventions: n from i to j, every vector on i, j gets the opposite force.
 //   omega_n = n x (v_j - v_i) / (a_i + a_j + h)                   (frame rotation of the pair)
 //   v_t     = n x ( l_i (w_i - omega_n) + l_j (w_j - omega_n) ),  l = a + h/2 (objective tangential velocity;
 //             the torque uses the same levers, so F_s . v_t is exactly the shear power)
 // Normal  (Frankel & Acrivos 1967): F_n = nu_n(h) v_n, nu_n = 3/2 pi eta a^2 / h, integrated as a Maxwell
-//         element in series with the contact stiffness (eqs. 12-13): dF/dt = k_n (v_app - F / nu_n(h_film)),
+//         element in series with the contact stiffness (eqs. 15-16): dF/dt = k_n (v_app - F / nu_n(h_film)),
 //         updated exactly over a step (exponential), so it is stable for any nu_n; h_film = h + F / k_n.
 // Shear   (Frankel & Acrivos): F_s = nu_s(h) v_t, nu_s = pi eta / 2 [ -2a + (2a + h) ln((2a + h)/h) ].
 // Rolling (Jeffrey & Onishi 1984): C_r = -nu_r (I - n n)(w_i - w_j), nu_r = pi eta a^3 (c_r + 63/500 h/a) ln(a/h).
@@ -97,7 +97,7 @@ struct PairViscous {
   const Vec3 dv = vj - vi;
   if (normal) r.f_normal = n * (c[0] * scale * dot(dv, n));
   if (par.shear) {
-    // Levers l = a + h/2 in v_t as in the torque (model.md section 3): with l_i + l_j = d,
+    // Levers l = a + h/2 in v_t as in the torque (docs/model.md section 3): with l_i + l_j = d,
     // n x (l_i (w_i - w_n) + l_j (w_j - w_n)) = (I - n n) dv + n x (l_i w_i + l_j w_j).
     const Vec3 vt = dv - n * dot(dv, n) + cross(n, wi * li + wj * lj);
     r.f_shear = vt * (c[1] * scale);
@@ -125,7 +125,7 @@ void lubrication_coefficients_pass(const LubricationParams& par, std::span<const
                                    std::span<const uint8_t> body, const LubPairSpans& p);
 // Pass 2 (particles): S_k = sum of lambda_p over k's pairs, through the CSR index.
 void lubrication_rates(const PairIndex& index, std::span<const double> rate, std::span<double> S);
-// The Maxwell normal film over one step (eqs. 12-13), exact for frozen nu: F the force of the last step
+// The Maxwell normal film over one step (eqs. 15-16), exact for frozen nu: F the force of the last step
 // (> 0 repulsive), v_app the approach speed over this step, h the geometric gap.
 double maxwell_normal_force(const LubricationParams& par, double F, double v_app, double h, double ra, double rb);
 // Pass 3 (pairs), explicit scheme: forces and torques, the instantaneous terms scaled by phi(dt D).

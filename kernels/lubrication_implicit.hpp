@@ -11,7 +11,7 @@
 // the same bits on any thread count), preconditioned by the inverse 3x3 translation and rotation blocks
 // of each sphere, warm-started from the previous step's Delta = dt M^-1 F (the stored total forces).
 // f_other is this step's contact, plate and Maxwell normal forces (the Maxwell film stays integrated
-// exactly per pair, eqs. 12-13, with the approach speed of the step). The per-pair forces are then
+// exactly per pair, eqs. 15-16, with the approach speed of the step). The per-pair forces are then
 // evaluated at u- + theta Delta and stored: they are the ones the gather applies and the stress sums, so
 // action-reaction, frame invariance (R annihilates rigid motions) and the stress bookkeeping are exact
 // whatever the solver residual. theta = 1/2 (midpoint) is second order and its drag dissipates exactly

@@ -5,7 +5,7 @@
 // the objective relative velocities, kernels/lubrication.hpp); the Maxwell normal element may give back
 // the elastic energy it stored, so its full power F_n . (v_i - v_j) may be positive on a rebounding pair.
 // With `maxwell_coef` (lub_coef, 4 per pair, nu_n first) the normal term is its dashpot part only,
-// -|F_n|^2 / nu_n (the series spring stores and returns energy; model.md section 3): then P <= 0 always.
+// -|F_n|^2 / nu_n (the series spring stores and returns energy; docs/model.md section 3): then P <= 0 always.
 #pragma once
 #include <span>
 

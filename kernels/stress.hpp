@@ -1,4 +1,4 @@
-// Bulk stress (model.md section 7, paper eq. 17), tension-positive: sigma = (1/V) sum f_on_i (x) l
+// Bulk stress (docs/model.md section 7, paper eq. 17), tension-positive: sigma = (1/V) sum f_on_i (x) l
 // over pairs (l = x_j - x_i), so a confined sample has sigma_yy ~ -T_y and positive shear gives
 // sigma_xy ~ +T_x. Plates count as partners: the plane contacts of free spheres and the holding
 // force on glued spheres (the opposite of their net force), with the branch from the plate plane

@@ -198,7 +198,7 @@ namespace {
 // b = a + h/2), torques T_i = b_i n x F_s, T_j = b_j n x F_s: the exact power is -nu_n (n.dv)^2 - nu_s |u_t|^2
 // <= 0, but summed term by term as a kernel does (F.v_i - F.v_j + T_i.w_i + T_j.w_j) with a slip much
 // smaller than the rolling velocities its round-off has either sign. `broken` computes the slip with the
-// levers a (the inconsistency model.md section 3 fixed): that film injects energy.
+// levers a (the paper's inconsistent levers, docs/model.md section 3): that film injects energy.
 struct Film {
   std::vector<uint32_t> i, j;
   std::vector<int64_t> id;

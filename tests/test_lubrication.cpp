@@ -1,4 +1,4 @@
-// Lubrication against closed forms and invariants (model.md section 3).
+// Lubrication against closed forms and invariants (docs/model.md section 3).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -76,7 +76,7 @@ TEST(Lubrication, FrameInvariantUnderRigidMotion) {
 }
 
 namespace {
-// The viscous power of each term, written from model.md section 3 independently of the kernel:
+// The viscous power of each term, written from docs/model.md section 3 independently of the kernel:
 // v_t with the frame rotation omega_n and the levers a + h/2, the resistances as printed there.
 struct TermPowers {
   double normal, shear, rolling, twisting;
@@ -98,7 +98,7 @@ TermPowers expected_powers(const LubricationParams& p, const Cluster& c) {
 TEST(Lubrication, EachTermDissipatesExactlyForAnyPairState) {
   // Random radii, gaps from overlap (-eps) to 3a, random velocities and spins: the power of each term,
   // from the forces and torques the kernel outputs (through the production gather) and the velocities
-  // it used, equals minus the term's quadratic form of model.md section 3 to round-off, so it is never
+  // it used, equals minus the term's quadratic form of docs/model.md section 3 to round-off, so it is never
   // positive. With the lever a_k in v_t and a_k + h/2 in the torque the shear identity fails (by up to
   // h/(2a) of the shear power) and pairs near h ~ a show positive power.
   SplitMix64 g(4);

@@ -23,7 +23,7 @@ LubricationParams implicit_params(double eta, double dt, double theta = 0.5) {
   return p;
 }
 
-// Objective tangential velocity of pair 0 as model.md section 3 writes it.
+// Objective tangential velocity of pair 0 as docs/model.md section 3 writes it.
 Vec3 tangential_velocity(const Cluster& c) {
   const Vec3 l = c.pos[1] - c.pos[0];
   const double d = norm(l), h = d - c.radius[0] - c.radius[1];
@@ -157,7 +157,7 @@ TEST(LubricationImplicit, DefaultToleranceStaysWithTheConvergedSolve) {
   // residual (the applied forces are pair forces), and the kinetic energy stays within 2 tol E_0 of the
   // converged one and never rises above (1 + tol) E_0. What makes this hold at eta = 1e4-1e6 Pa s is the
   // stopping test on the velocity error the integrator applies (|M^-1 r|_M <= tol |x|_M): with the residual
-  // measured in the preconditioner's norm, as before, 1e-3 already gained energy there (x 1.6 at eta = 1e4 in
+  // measured in the preconditioner's norm instead, 1e-3 already gained energy there (x 1.6 at eta = 1e4 in
   // 20 steps) and blew up at 1e6, the integrator applying the residual's stiff modes in full.
   SplitMix64 g(23);
   for (double eta : {1e-2, 1.0, 1e2, 1e4, 1e6}) {

@@ -168,7 +168,7 @@ TEST(PoreFlow, PermeabilityKozenyCarman) {
   }
 }
 
-// Zick & Homsy (1982) simple cubic arrays: k = 2 a^2 / (9 phi K), K from their table (pfv.md section 7).
+// Zick & Homsy (1982) simple cubic arrays: k = 2 a^2 / (9 phi K), K from their table (docs/pore_flow.md section 7).
 TEST(PoreFlow, PermeabilityZickHomsy) {
   const double phis[] = {0.125, 0.216, 0.343, 0.45}, Ks[] = {4.292, 7.442, 15.4, 28.1};
   for (int c = 0; c < 4; ++c) {

@@ -5,7 +5,7 @@
 
 mu, phi, phi_bulk with the block errors of summary.json; the stress parts sigma_xy^part / T_y (contact,
 normal and shear lubrication, inertial) block-averaged over the same window with the same 10-block
-error (ecs/io/summary.cpp's estimator); Boyer, Guazzelli & Pouliquen (2011) mu_B and phi_B (model.md
+error (ecs/io/summary.cpp's estimator); Boyer, Guazzelli & Pouliquen (2011) mu_B and phi_B (docs/model.md
 section 9) and their contact term mu_cB = mu1 + (mu2 - mu1)/(1 + I0/Iv) and hydrodynamic term
 mu_hB = Iv + 5/2 phi_m Iv^(1/2). "glued": the part of sigma_xy^contact (/ T_y) that holds the
 lubrication forces on the glued spheres, from the /pairs frames in the window (docs/pairs-format.md:

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The Lees-Edwards cell against the plate cell (issue 8 item 2): one row per run.
+"""The Lees-Edwards cell against the plate cell: one row per run.
 
   /usr/bin/python3 bench/sweeps/lees_edwards.py NAME=RUN_DIR ...
 
@@ -7,7 +7,7 @@ Per run (its run.h5 observables, the window of its summary.json): mu, phi, phi_b
 errors of summary.json; <T_y> (the plate's measured load, or -sigma_yy of the Lees-Edwards cell: the servo
 check) and <H>; the stress parts sigma_xy^part / T_y (contact, normal and shear lubrication, inertial,
 T_y the imposed stress) block-averaged over the same window; the split in % of their sum; Boyer, Guazzelli
-& Pouliquen (2011) mu_B and phi_B (model.md section 9), as bench/sweeps/ablation.py. Then, per Iv with a
+& Pouliquen (2011) mu_B and phi_B (docs/model.md section 9), as bench/sweeps/ablation.py. Then, per Iv with a
 plate and a Lees-Edwards run: the phi gap to Boyer and the wall layering's share of it. Both cells hold the
 wall speed V = gammadot H_0 of the start of shear, so the shear rate run is V/<H>, below the nominal one as
 the packing dilates: its ratio (the slope of strain against time over the window) and the I and Iv it

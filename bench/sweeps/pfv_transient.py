@@ -29,7 +29,7 @@ def smooth(x, n=5):  # running mean over n rows (observe_interval 100 steps each
     return y
 
 
-def boyer_mu(iv, mu1=0.32, mu2=0.7, i0=0.005, phim=0.585):  # model.md section 9
+def boyer_mu(iv, mu1=0.32, mu2=0.7, i0=0.005, phim=0.585):  # docs/model.md section 9
     return mu1 + (mu2 - mu1) / (1 + i0 / iv) + iv + 2.5 * phim * iv**0.5
 
 

@@ -3,7 +3,7 @@
 Usage: /usr/bin/python3 bench/sweeps/terzaghi.py OUT FIGURE.png   (OUT of bench/sweeps/terzaghi.sh)
 M = d_sigma H0 / s_dry (the dry packing's settlement under the same step), k from the network under an
 imposed pressure drop (densus_permeability, equilibrated packing), c_v = k M / eta, T_v = c_v t / H0^2
-(one-sided drainage: the drainage length is the full height). Terzaghi (pfv.md section 7):
+(one-sided drainage: the drainage length is the full height). Terzaghi (docs/pore_flow.md section 7):
 U = 1 - sum 2/M_m^2 exp(-M_m^2 T_v), base pressure u(H)/u0 = sum 2/M_m sin(M_m) exp(-M_m^2 T_v),
 M_m = (2m + 1) pi / 2, u0 = d_sigma (incompressible phases).
 """

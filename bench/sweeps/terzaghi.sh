@@ -1,5 +1,5 @@
 #!/bin/sh
-# Terzaghi 1D consolidation of a saturated packing (issue 7, item 6), bench/sweeps/terzaghi.toml:
+# Terzaghi 1D consolidation of a saturated packing (docs/pore_flow.md section 7), bench/sweeps/terzaghi.toml:
 #  1. the confined packing (PACK.h5, e.g. OUT/pack/run.h5 of pfv_transient.sh) at rest, equilibrated dry at
 #     its confining stress (750 Pa, no shear, no glue) for 1500 steps (OUT/eq);
 #  2. dry: the top plate's load stepped to 1500 Pa (restart of OUT/eq): the settlement gives M (OUT/dry);

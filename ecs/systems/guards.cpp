@@ -1,4 +1,4 @@
-// Run-time guards (issue 11, item 2; kernels/guards.hpp) after the integrator: non-finite state, runaway
+// Run-time guards (kernels/guards.hpp; docs/model.md section 12) after the integrator: non-finite state, runaway
 // kinetic energy, overlaps beyond a bound and a lubricated pair doing positive work. A trip stops the run with
 // a GuardError (phase, step, time, the report) before the snapshot system could write the bad state, so the
 // last snapshot on disk is the last good one; summary.json names the guard.

@@ -20,7 +20,7 @@ bool interacting(const Pairs& q, std::size_t k) {
 }
 
 // The relative velocities of a pair from the velocities u, spins s of its spheres: v_n and the
-// objective tangential velocity of model.md section 3 with the levers a + h/2 (those of the shear force).
+// objective tangential velocity of docs/model.md section 3 with the levers a + h/2 (those of the shear force).
 void pair_velocity(const Vec3& l, double h, double a_i, double a_j, const Vec3& u_i, const Vec3& u_j, const Vec3& s_i,
                    const Vec3& s_j, const Vec3& jump, double& v_n, Vec3& v_t) {
   const double d = norm(l);

@@ -1,4 +1,4 @@
-// DEM-PFV coupling (fluid.coupling; model.md section 5, paper eqs. 4 and 6): each shear step the pore
+// DEM-PFV coupling (fluid.coupling; docs/pore_flow.md sections 3-4, paper eqs. 4 and 6): each shear step the pore
 // pressures from this step's velocities (the right-hand side E v and one back-substitution on the factor
 // of the last network build), then the fluid force on every particle, added to the force the gather
 // summed (one add per particle, in particle order: the same bits on any thread count), and on the plate

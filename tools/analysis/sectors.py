@@ -1,4 +1,4 @@
-"""Angular distributions of the pair microstructure in the shear plane (model.md section 8; the paper's
+"""Angular distributions of the pair microstructure in the shear plane (docs/model.md section 8; the paper's
 section on distributions, Marzougui, Chareyre & Chauchat).
 
 theta is the angle of the pair normal n in the x-y plane, theta = atan2(n_y, n_x). A pair is the same

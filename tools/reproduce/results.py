@@ -1,5 +1,5 @@
 """The results table of the reproduction workflow (results/results.md), from the runs' summaries and
-meta.json, the paper's numbers beside them (model.md section 9)."""
+meta.json, the paper's numbers beside them (docs/model.md section 9)."""
 import json
 import os
 
@@ -65,7 +65,7 @@ def _deg(theta, values, pick):
 
 
 def paper_comparison(series_csvs, rough_points, dist_json="results/distributions.json"):
-    """The paper's headline numbers (model.md section 9, the paper's text) beside this run's."""
+    """The paper's headline numbers (docs/model.md section 9, the paper's text) beside this run's."""
     import numpy as np
     by = {label: rheology.ok_rows(path) for path, label in series_csvs if os.path.exists(path)}
     full = next((rows for label, rows in by.items() if label.startswith("all terms")), [])
@@ -138,7 +138,7 @@ def provenance(table):
 def write(path, table, series_csvs, rough_points, transients, preset):
     note = {"quick": " (quick: small N, short strain)", "reduced": " (reduced: N = 1000, strain 4, fewer points)"}
     parts = [f"# densus: the paper's figures from fresh runs{note.get(preset, '')}",
-             "", "Paper targets (model.md section 9): the dry case matches mu1 = 0.32 and phi_m = 0.585; the full "
+             "", "Paper targets (docs/model.md section 9): the dry case matches mu1 = 0.32 and phi_m = 0.585; the full "
              "model follows Boyer's law for 0 <= Iv < 0.45; at Iv = 0.21 contacts carry about 50 % of T_x, normal "
              "lubrication 30 %, shear lubrication 20 %, inertia < 2.5 %; lubrication exceeds contacts for "
              "Iv >= 0.15; normal lubrication alone keeps phi nearly constant for Iv > 0.02; halving or doubling "

@@ -16,7 +16,7 @@ import math
 import os
 import sys
 
-# Boyer, Guazzelli & Pouliquen, PRL 107, 188301 (2011): fitted constants (model.md section 9).
+# Boyer, Guazzelli & Pouliquen, PRL 107, 188301 (2011): fitted constants (docs/model.md section 9).
 MU1, MU2, I0, PHI_M = 0.32, 0.7, 0.005, 0.585
 PARTS = [("mu_contact", "contact"), ("mu_lub_normal", "lubrication, normal"), ("mu_lub_shear", "lubrication, shear"),
          ("mu_inertial", "inertial")]
@@ -77,7 +77,7 @@ def ok_rows(path):
 
 
 def table(path, label=None):
-    """The Markdown table of one CSV (the former bench/sweeps/report.py)."""
+    """The Markdown table of one CSV."""
     rows = ok_rows(path)
     label = label or (rows[-1]["label"] if rows else path)
     out = [f"\n{label} ({path})\n",
@@ -121,7 +121,7 @@ def save_figure(fig, out, dpi=120):
 
 
 def plot_mu_phi(csvs, out, labels=(), x="Iv"):
-    """mu and phi against Iv for each CSV, with Boyer's law (the former tools/sweep plot)."""
+    """mu and phi against Iv for each CSV, with Boyer's law."""
     import numpy as np
     plt = _pyplot()
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))

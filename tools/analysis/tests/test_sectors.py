@@ -121,7 +121,7 @@ class Integrals(unittest.TestCase):
 class MeanShear(unittest.TestCase):
     def test_affine_velocities_have_the_papers_signs(self):
         """Spheres on v_x = gammadot y spinning at -gammadot/2: v_n = gammadot d sin cos, and the objective
-        sliding velocity gives v_s = -(2a + h) gammadot cos(2 theta)/2 (model.md section 3 levers)."""
+        sliding velocity gives v_s = -(2a + h) gammadot cos(2 theta)/2 (docs/model.md section 3 levers)."""
         th = np.radians(np.arange(0.5, 180, 1.0))
         n = np.stack([np.cos(th), np.sin(th), np.zeros_like(th)], 1)
         h = np.full(len(th), 0.002)
