@@ -84,7 +84,7 @@ inline std::string tiled_scene(int tx, int ty, int tz, double inertial_number, c
   if (ord == Order::morton) order = morton_order(Box{tx * p.Lx, tz * p.Lz}, pos, 2 * rmean);
   if (ord == Order::shuffled) std::shuffle(order.begin(), order.end(), std::mt19937_64(12345));
   const char* tag = ord == Order::morton ? "_morton" : (ord == Order::shuffled ? "_shuffled" : "");
-  // One file per process: benchmarks run at once by several sessions wrote one fixed name under each other.
+  // One file per process: benchmarks run at once would otherwise write one fixed name over each other.
   const std::string csv = (std::filesystem::temp_directory_path() /
                            ("densus_bench_" + std::to_string(tx) + "x" + std::to_string(ty) + "x" +
                             std::to_string(tz) + tag + "_" + std::to_string(::getpid()) + ".csv"))

@@ -101,7 +101,7 @@ void BM_DryStepNoReorder(benchmark::State& state) { run_steps(state, 0.005, "[ne
 void BM_LubStep(benchmark::State& state) {
   run_steps(state, 0.14, "[fluid]\nviscous_number = 0.21\n[lubrication]\npairs = \"triangulation\"\n");
 }
-void BM_LubExplicitStep(benchmark::State& state) {  // the former limiting-factor scheme, same dt
+void BM_LubExplicitStep(benchmark::State& state) {  // the explicit limiting-factor scheme, same dt
   run_steps(state, 0.14,
             "[fluid]\nviscous_number = 0.21\n[lubrication]\npairs = \"triangulation\"\nintegration = \"explicit\"\n"
             "step_factor = 10.0\n");

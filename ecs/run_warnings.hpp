@@ -1,4 +1,4 @@
-// Run-time warnings (issue 11): a quantity past its warning level but inside the guard's hard stop
+// Run-time warnings: a quantity past its warning level but inside the guard's hard stop
 // (ecs/systems/guards.cpp). The run goes on with the same dynamics; the first crossing of each kind is said
 // once in the log and every one is listed in summary.json ("run_warnings"), with the largest overlap the
 // guards saw ("overlap_max"), so a run that ends "ok" with overlaps of a quarter radius says so.

@@ -169,7 +169,8 @@ PairCandidates find_pairs_cells(const Box& box, std::span<const Vec3> pos, std::
 
   // One pass over fixed chunks of particles (the chunking depends on n only), each listing its pairs
   // in (i, j) order into its own part; the parts are then joined in chunk order, so the output is the
-  // same whatever the thread count. (The former count-then-fill passes searched every stencil twice.)
+  // same whatever the thread count, and every stencil is searched once (a count pass then a fill pass would
+  // search each twice).
   constexpr std::size_t chunk = 256;
   const std::size_t n_chunks = (n + chunk - 1) / chunk;
   std::vector<PairCandidates> parts(n_chunks);

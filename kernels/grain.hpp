@@ -2,9 +2,9 @@
 // n / (4 T) items (four chunks per thread balance the load of uneven pairs), never fewer than a
 // floor below which the cost of a chunk is comparable to the work; on one thread, or when the whole
 // loop is under the floor, it runs on the calling thread. At N = 1000 (3700 pairs, a step of about
-// 0.1 ms) this lets the second thread share every loop; the previous fixed grains (4096 pairs, 2048
-// particles) kept the whole N = 1000 step on one thread. The floors date from TBB's hand-off (about
-// 1 us a chunk); the team's (kernels/team.hpp) is cheaper, and they have not been retuned since.
+// 0.1 ms) this lets the second thread share every loop (fixed grains of 4096 pairs and 2048 particles
+// would keep the whole N = 1000 step on one thread). The floors were sized for TBB's hand-off (about
+// 1 us a chunk); the team's (kernels/team.hpp) is cheaper, so they may be larger than it needs.
 // Results never depend on the chunking: every kernel writes per item, in a fixed order. The floors
 // are variables, not constants, so that a test can make every loop split into many chunks on a small
 // system (the determinism tests); set them before a run, never while one is going.

@@ -10,7 +10,7 @@ namespace {
 
 // The gather of NT pair terms (NT known at compile time, so the term loop unrolls and the dry step,
 // one term, carries no loop over terms). The summation order is the CSR order, term by term within a
-// pair, as before: the same bits whatever the thread count.
+// pair: the same bits whatever the thread count.
 template <int NT>
 void gather_terms(std::span<const uint32_t> pair_i, const PairIndex& index, std::span<const PairForceTerm> terms,
                   const WallContacts& walls, std::span<Vec3> force, std::span<Vec3> torque) {

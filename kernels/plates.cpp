@@ -10,7 +10,7 @@ void plate_forces(std::span<const Vec3> force, std::span<const uint8_t> body, co
     Vec3 f[2];
   };
   // Pieces of reduce_grain particles in a fixed tree: the same bits on any thread count (a system of at most
-  // reduce_grain particles is one piece, summed in index order as before); parallel from N = 4096 up.
+  // reduce_grain particles is one piece, summed in index order); parallel from N = 4096 up.
   const Two sum = fixed_reduce(
       force.size(), reduce_grain, Two{},
       [&](std::size_t b, std::size_t e, Two s) {

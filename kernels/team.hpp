@@ -21,10 +21,9 @@
 //    run at the same time and hide their races from TSan);
 //  - the caller closes the ticket when the chunks are gone and waits for the threads inside to leave
 //    (their releasing decrements carry their writes to it).
-// ThreadSanitizer builds deal the chunks round-robin instead (chunk c on thread c mod T, as the former
-// std::thread pool did) and the caller waits for every helper: each loop then really runs on all threads,
-// so a race between chunks is seen on every run (the canary tests/tsan_canary.cpp), not only when a helper
-// happened to be awake.
+// ThreadSanitizer builds deal the chunks round-robin instead (chunk c on thread c mod T) and the caller
+// waits for every helper: each loop then really runs on all threads, so a race between chunks is seen on
+// every run (the canary tests/tsan_canary.cpp), not only when a helper happened to be awake.
 #pragma once
 #include <algorithm>
 #include <atomic>

@@ -1,4 +1,4 @@
-// Reliability IV (issue 11): what the guards say short of stopping a run, and the guard path of a film doing
+// What the guards say short of stopping a run, and the guard path of a film doing
 // positive work in a whole run.
 //  - an overlap above run.warn_overlap (below run.guard_overlap) is a warning: recorded once with step, pair and
 //    value, listed in summary.json, and the run goes on with the very same dynamics;

@@ -1,4 +1,4 @@
-// Crash safety and exactness through the `densus` binary alone (issue 11, item 6): a restart on another
+// Crash safety and exactness through the `densus` binary alone: a restart on another
 // thread count continues bit-identically; an unwritable or full output directory is a clear error, and
 // what was written before it stays readable. run.h5 is read with the HDF5 C API (no densus headers).
 #include <gtest/gtest.h>

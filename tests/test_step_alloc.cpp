@@ -1,4 +1,4 @@
-// No heap allocation in the step loop (issue 9): between neighbour rebuilds, a shear step of the dry
+// No heap allocation in the step loop: between neighbour rebuilds, a shear step of the dry
 // and of the lubricated (triangulation pairs, implicit drag) cell allocates nothing; every buffer is
 // sized at a rebuild or once. Counted by replacing the global operator new for this test binary (a
 // counter and a flag, no behaviour change). Steps that rebuild the neighbours (new pair table, new

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Stability map (issue 11, item 1): short runs of the dry, lubricated (implicit lubrication, the default) and
+"""Stability map: short runs of the dry, lubricated (implicit lubrication, the default) and
 coupled DEM-PFV reference scenes (scenes/shear_{dry,lub,pfv}.toml, N small, from one prepared packing) sweeping
 the time-step factor up to the schema's cap and an explicit dt just above the stable limit, the viscosity
 (1e-3 to 1e4 Pa s), the roughness (eps/a 0.001 to 0.1) and the normal stress (1 to 1e5 Pa). For each run it

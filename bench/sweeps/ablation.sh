@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Ablation of the full pair model at Iv = 0.02 and 0.2 (issue 8 item 1): one change at a time against
+# Ablation of the full pair model at Iv = 0.02 and 0.2: one change at a time against
 # the reference (scenes/shear_lub.toml, I = 0.14), every N = 1000 run from one prepared packing, strain 6,
 # window 2-6 (10 blocks), /pairs every 2000 steps (the glued-layer split), 1 thread per run, JOBS at a
 # time, niced. Table and figure: /usr/bin/python3 bench/sweeps/ablation.py OUT.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The 8-point mu(Iv) sweep in minutes (issue 9 goal): two chains of continuation run side by side, one
+# The 8-point mu(Iv) sweep in minutes: two chains of continuation run side by side, one
 # thread each; every point after a chain's first starts from the last frame (positions, velocities, plate
 # gap) of its neighbour's run instead of the confined packing, so its transient is that of a change of Iv
 # by 2x, not the dilation from rest; each run stops itself with the stopping rule (run.target_mu_rel_err,

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The 8-point mu(Iv) sweep with the stopping rule (issue 9 goal, issue 8 rows): a table against the law of
+"""The 8-point mu(Iv) sweep with the stopping rule: a table against the law of
 Boyer, Guazzelli & Pouliquen (2011) with and without the fluid's own viscous stress, the stop of each run, its
 CPU seconds, and the wall time the sweep would take on 2 free cores (the runs' CPU seconds packed two at a
 time in the sweep's order); figure of mu, phi and phi_bulk against Iv.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The Iv sweeps of issue 3 (about 25 min on 2 cores). Results: OUT/<series>/sweep.csv and plots.
+# The mu(Iv) sweeps of the lubricated cell (about 25 min on 2 cores). Results: OUT/<series>/sweep.csv and plots.
 #   bench/sweeps/iv_sweeps.sh [OUT] [series ...]     series: full variants stress rate cutoff low_inertia
 set -euo pipefail
 cd "$(dirname "$0")/../.."

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The Lees-Edwards cell against the plate cell (issue 8 item 2), N = 1000, I = 0.14 (nominal), the full pair
+# The Lees-Edwards cell against the plate cell, N = 1000, I = 0.14 (nominal), the full pair
 # model on triangulation edges at Iv = 0.2 and 0.02, and dry: one LE packing (scenes/shear_le.toml,
 # prepared once), the plate packing of bench/sweeps/ablation.sh (OUT_PLATE/pack, prepared there), strain 6,
 # window 2-6, 1 thread per run, 2 at a time, niced. The lubricated plate rows are the ablation's `ref`

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Time-step convergence of the lubricated shear (issue 9): mu and phi_bulk against dt for the implicit
+# Time-step convergence of the lubricated shear: mu and phi_bulk against dt for the implicit
 # and the explicit lubrication schemes at Iv = 0.02 and 0.2, all from one prepared packing, strain 8,
 # window 2-8, 1 thread per run, JOBS runs at a time. Table: bench/sweeps/lub_dt_convergence.py OUT.
 #   bench/sweeps/lub_dt_convergence.sh [OUT] [JOBS]

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Run time against error (issue 9 item 3): mu and phi_bulk at Iv = 0.02 and 0.2 (scenes/shear_lub.toml,
+"""Run time against error: mu and phi_bulk at Iv = 0.02 and 0.2 (scenes/shear_lub.toml,
 N = 1000, one prepared packing) against a converged reference, for the time-step factor, the triangulation
 rebuild tolerance, N, the averaging window and the stopping rule, plotted against CPU seconds per estimate
 with the Pareto front.
@@ -11,7 +11,7 @@ default settings), "points": [{"iv": "0.02", "family": "dt factor", "label": "0.
 "series": {"0.02": [DIR, ...]} (default-settings runs whose observables give the window and stopping-rule
 points)}. Window and stopping-rule points are replays of the observed mu series (bench/sweeps/steady.py is the
 C++ rule); their error is the RMS over the series of |estimate - reference|.
-CPU cost of a run without cpu_seconds (runs of an earlier session, wall time on a loaded machine): its steps
+CPU cost of a run without cpu_seconds (older runs, wall time on a loaded machine): its steps
 per unit strain times its step cost in contact-kernel passes (wall / time_contact of the same run, which the
 load scales alike) times N, relative to the cost run's, times the cost run's CPU seconds per unit strain.
 """
@@ -87,7 +87,7 @@ def main(spec_path, fig):
             cost = per_strain_cost(p["dir"], calib) * s["strain"]
             add(p["family"], p["label"], cost, s["mu"] - mu_ref, s["phi_bulk"] - phi_ref)
         runs = [series(d) for d in spec["series"][iv]]
-        # averaging window of length W after the transient (the former fixed guess, strain 2, or the MSER-5
+        # averaging window of length W after the transient (a fixed guess, strain 2, or the MSER-5
         # cut of each run): every disjoint window [a + k W, a + (k + 1) W] of each run is one estimate a fresh
         # run of strain a + W would make (the same transient, an independent stretch of the steady state)
         for w in (1, 2, 3, 4, 6):

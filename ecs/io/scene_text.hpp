@@ -1,4 +1,4 @@
-// Byte-level checks of a scene's text before the TOML parser sees it (issue 11, item 4).
+// Byte-level checks of a scene's text before the TOML parser sees it.
 #pragma once
 #include <string>
 

@@ -1,4 +1,4 @@
-// libFuzzer target for the scene parser and the --set overrides (issue 11, item 4). Input: scene text,
+// libFuzzer target for the scene parser and the --set overrides. Input: scene text,
 // then NUL-separated --set assignments. Any exception other than SceneError, any sanitizer report, or a
 // resolved scene that does not read back identically is a crash. Build: cmake -DDENSUS_FUZZ=ON with clang
 // (see README, "Development").
