@@ -1,4 +1,4 @@
-// DEM-PFV as one system of the run loop (model.md section 5): rebuild() triangulates, builds the pore
+// DEM-PFV as one system of the run loop (docs/pore_flow.md section 3): rebuild() triangulates, builds the pore
 // network, assembles K and factorises it (once per triangulation); solve() forms the right-hand side from
 // the current velocities and back-substitutes; forces() gathers the fluid forces. Reads only spans.
 //

@@ -1,4 +1,4 @@
-// Geometry of one pore (cell) and one throat (facet) of the DEM-PFV network (pfv.md sections 0-2,
+// Geometry of one pore (cell) and one throat (facet) of the DEM-PFV network (docs/pore_flow.md sections 0-2,
 // Chareyre et al. 2012). Plain functions of the vertex positions; no CGAL. A plate vertex stands for the
 // exact plane y = wall[plate]: its position is never used, only the plane.
 #pragma once

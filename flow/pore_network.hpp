@@ -1,4 +1,4 @@
-// The DEM-PFV pore network on a kept triangulation (model.md section 5, pfv.md sections 1-2): one pore per
+// The DEM-PFV pore network on a kept triangulation (docs/pore_flow.md sections 1-2): one pore per
 // real cell, one throat per real facet (each periodic pore and throat exactly once), conductances
 // K = alpha A_f R_h^2 / (2 eta L) (paper eq. 3) and the per-pore, per-vertex force vectors. No CGAL.
 #pragma once

@@ -160,7 +160,7 @@ TEST(PoreFlow, PermeabilityKozenyCarman) {
     const double k2 = permeability(p, 1.0, 1e-2), k0 = permeability(p, 1.0, 0.0, 1e-6);
     std::printf("KC: phi %.3f porosity %.3f k %.5g k_KC %.5g ratio %.3f (floor 1e-2: %.3f, 0: %.3f)\n", phi, n, k, kc,
                 k / kc, k2 / kc, k0 / kc);
-    EXPECT_GT(k / kc, 0.8);  // measured 1.02 (phi 0.62) to 1.46 (phi 0.45) (bench/RESULTS.md)
+    EXPECT_GT(k / kc, 0.8);  // measured 1.02 (phi 0.62) to 1.46 (phi 0.45) (bench/results/pore_flow.md)
     EXPECT_LT(k / kc, 2);
     EXPECT_NEAR(k2 / k, 1, 0.05);
     EXPECT_GE(k2, k);  // a higher floor only opens throats
@@ -168,10 +168,10 @@ TEST(PoreFlow, PermeabilityKozenyCarman) {
   }
 }
 
-// Zick & Homsy (1982) simple cubic arrays: k = 2 a^2 / (9 phi K), K from their table (pfv.md section 7).
+// Zick & Homsy (1982) simple cubic arrays: k = 2 a^2 / (9 phi K), K from their table (docs/pore_flow.md section 7).
 // The pore network overestimates the Stokes permeability of loose arrays and approaches it as they densify:
 // measured 4.6 at phi 0.125 down to 1.36 at 0.45, as YADE's FlowEngine gives on the same lattices
-// (bench/RESULTS.md, DEM-PFV permeability against the reference implementation).
+// (bench/results/pore_flow.md).
 TEST(PoreFlow, PermeabilityZickHomsy) {
   const double phis[] = {0.125, 0.216, 0.343, 0.45}, Ks[] = {4.292, 7.442, 15.4, 28.1};
   double last = 1e300;
