@@ -85,6 +85,7 @@ add_library(densus_core STATIC
   ecs/time_step.cpp
   ecs/setup.cpp
   ecs/neighbour_rebuild.cpp
+  ecs/pore_flow_build.cpp
   ecs/particle_order.cpp
   ecs/observe.cpp
   ecs/steady_state.cpp

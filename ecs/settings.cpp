@@ -123,6 +123,9 @@ Settings derive_settings(const Scene& s) {
   if (rebuild != "displacement" && rebuild != "edges")
     throw SceneError(s.at("fluid.rebuild") + "expected \"displacement\" or \"edges\", got \"" + rebuild + "\"");
   t.flow_rebuild_edges = rebuild == "edges";
+  t.flow_rebuild_lag = s.integer("fluid.rebuild_lag");
+  if (t.flow_rebuild_lag > 0 && !t.flow_rebuild_edges)
+    throw SceneError(s.at("fluid.rebuild_lag") + "a lagged network build needs fluid.rebuild = \"edges\"");
   t.flow.gradient = {s.real("fluid.gradient_x"), 0, s.real("fluid.gradient_z")};
   return t;
 }

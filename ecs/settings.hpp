@@ -50,6 +50,9 @@ struct Settings {
   // fluid.rebuild = "edges": the kept network is rebuilt when a pore edge stretched (neighbour_rebuild.cpp),
   // the pair list alone on its skin; "displacement": both together on the Verlet bound.
   bool flow_rebuild_edges = false;
+  // fluid.rebuild_lag: a due network is built from the positions of that step and adopted this many steps
+  // later (0: at once); the build runs on its own thread meanwhile when the run has more than one.
+  int64_t flow_rebuild_lag = 0;
   FlowParams flow;  // its viscosity is Settings::viscosity, known once the shear rate is (taken at each build)
   double target_mu_err = 0;        // run.target_mu_err: stop once the steady mu has this standard error (0: off)
   double target_mu_rel_err = 0;    // run.target_mu_rel_err: the same as a fraction of mu (0: off)

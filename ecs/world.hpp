@@ -192,6 +192,16 @@ struct Fluid {
   std::vector<int32_t> pore_vertices;    // 4 per pore: particle index, -1 bottom plate, -2 top plate
   std::vector<Vec3> build_pos;           // positions of the last network build (restart: same network)
   double build_y[2] = {0, 0};            // plate heights of the last build
+  // A network being built (fluid.rebuild_lag): its inputs and the step at which it replaces the current one
+  // (next_step -1: none). Saved in the restart, so a continued run adopts the same network at the same step.
+  std::vector<Vec3> next_pos;
+  double next_y[2] = {0, 0};
+  int64_t next_step = -1;
+  // Factorisations accepted only with a diagonal shift (flow/pressure_solver.hpp): how many, the largest
+  // shift relative to the matrix's largest diagonal, and the shear step of the first.
+  int64_t shifted_factorisations = 0;
+  double worst_shift = 0;
+  int64_t first_shift_step = -1;
   int64_t builds = 0;                    // network builds in the shear phase
   double builds_from_strain = 0;         // strain at which `builds` started counting (a restart counts anew)
   // Explicit-coupling stiffness of the last build: max over free spheres of dt |u|^2 / (m sum K) summed over
@@ -199,6 +209,7 @@ struct Fluid {
   double max_dt_D = 0;
   double seconds_triangulation = 0, seconds_network = 0, seconds_factorisation = 0, seconds_solve = 0,
          seconds_forces = 0;
+  double seconds_wait = 0;  // the step waiting for a lagged build still running at its adoption step
 };
 
 // Energy budget of the shear phase (ecs/systems/energy.cpp, kernels/energy.hpp): what the plates put in and

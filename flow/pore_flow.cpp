@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
+
+#include "kernels/grain.hpp"
 
 namespace densus {
 namespace {
@@ -11,120 +14,245 @@ double since(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
-void PoreFlow::rebuild(const Box& box, std::span<const Vec3> pos, std::span<const double> radius, double y_bottom,
-                       double y_top, const FlowParams& params) {
-  params_ = params;
-  report_ = FlowBuildReport{};
-  build_pos_.assign(pos.begin(), pos.end());
+struct PoreFlow::Build {
+  FlowInputs in;
+  Triangulation tri;
+  PoreNetwork net;
+  PressureSolver solver;
+  FluidForceCache cache;
+  FlowBuildReport report;
+  PressureSystem system;
+  std::vector<int32_t> unknown;  // pore -> unknown (-1: imposed pressure)
+  std::vector<double> p_fixed;   // imposed pressures (Dirichlet pores)
+  std::vector<double> b_static;  // right-hand side from imposed pressures and the gradient
+  std::vector<std::array<int32_t, 2>> sphere_edges;  // the pores' sphere-sphere edges, each once (edge_change)
+};
+
+namespace {
+// A whole network build from its inputs: a function of `b.in` alone (the same bits on any thread that runs
+// it), reusing b's storage (the CGAL triangulation keeps its allocations between builds).
+void build(PoreFlow::Build& b) {
+  const FlowInputs& in = b.in;
+  const FlowParams& params = in.params;
+  b.report = FlowBuildReport{};
   auto t0 = std::chrono::steady_clock::now();
-  tri_.build(box, pos, radius, y_bottom, y_top);
-  const TriMesh& m = tri_.mesh();
-  report_.seconds_triangulation = since(t0);
+  b.tri.build(in.box, in.pos, in.radius, in.y_bottom, in.y_top);
+  const TriMesh& m = b.tri.mesh();
+  b.report.seconds_triangulation = since(t0);
   t0 = std::chrono::steady_clock::now();
-  net_ = build_pore_network(m, radius, params);
-  cache_.build(net_, m, params.gradient);
-  report_.seconds_network = since(t0);
-  report_.vertices = m.vertex_particle.size();
-  report_.hidden = m.hidden;
-  report_.cells = m.cell_vertex.size();
-  report_.pores = net_.size();
-  report_.throats = net_.conductance.size();
-  report_.network = net_.stats;
+  b.net = build_pore_network(m, in.radius, params);
+  b.cache.build(b.net, m, params.gradient);
+  b.report.seconds_network = since(t0);
+  b.report.vertices = m.vertex_particle.size();
+  b.report.hidden = m.hidden;
+  b.report.cells = m.cell_vertex.size();
+  b.report.pores = b.net.size();
+  b.report.throats = b.net.conductance.size();
+  b.report.network = b.net.stats;
 
   // Unknowns: pores without an imposed pressure. Dirichlet pressure: the plate's value plus the gradient
   // at the pore's sphere centroid, so every image sees p + G . offset.
-  const std::size_t np = net_.size();
+  const PoreNetwork& net = b.net;
+  const std::size_t np = net.size();
   const Vec3 G = params.gradient;
-  unknown_.assign(np, -1);
-  p_fixed_.assign(np, 0);
+  b.unknown.assign(np, -1);
+  b.p_fixed.assign(np, 0);
   bool any_fixed = false;
-  for (std::size_t r = 0; r < np; ++r) any_fixed |= net_.dirichlet[r] >= 0;
+  for (std::size_t r = 0; r < np; ++r) any_fixed |= net.dirichlet[r] >= 0;
   int32_t nu = 0;
   for (std::size_t r = 0; r < np; ++r) {
-    const int d = net_.dirichlet[r];
+    const int d = net.dirichlet[r];
     if (!any_fixed && r == 0) {
-      report_.pinned_pore = 0;
+      b.report.pinned_pore = 0;
       continue;
     }
     if (d < 0) {
-      unknown_[r] = nu++;
+      b.unknown[r] = nu++;
       continue;
     }
     Vec3 c;  // centroid of the pore's spheres
     int ns = 0;
     for (int k = 0; k < 4; ++k)
-      if (net_.plate[r][std::size_t(k)] < 0) c += m.vertex_pos[std::size_t(net_.vertex[r][std::size_t(k)])], ++ns;
+      if (net.plate[r][std::size_t(k)] < 0) c += m.vertex_pos[std::size_t(net.vertex[r][std::size_t(k)])], ++ns;
     c = c / double(std::max(ns, 1));
-    p_fixed_[r] = params.bc[d].value + G.x * c.x + G.z * c.z;
+    b.p_fixed[r] = params.bc[d].value + G.x * c.x + G.z * c.z;
   }
-  report_.unknowns = std::size_t(nu);
-  b_static_.assign(std::size_t(nu), 0);
-  system_ = PressureSystem{};
-  system_.n = std::size_t(nu);
-  std::vector<int32_t>& row = system_.row;
-  std::vector<int32_t>& col = system_.col;
-  std::vector<double>& val = system_.value;
-  for (std::size_t t = 0; t < net_.conductance.size(); ++t) {
-    const auto a = std::size_t(net_.throat_a[t]), b = std::size_t(net_.throat_b[t]);
-    if (a == b) continue;  // a pore facing its own image: the two sides cancel
-    const double K = net_.conductance[t], gs = G.x * net_.throat_offset[t].x + G.z * net_.throat_offset[t].z;
-    const int32_t ua = unknown_[a], ub = unknown_[b];
+  b.report.unknowns = std::size_t(nu);
+  b.b_static.assign(std::size_t(nu), 0);
+  b.system = PressureSystem{};
+  b.system.n = std::size_t(nu);
+  std::vector<int32_t>& row = b.system.row;
+  std::vector<int32_t>& col = b.system.col;
+  std::vector<double>& val = b.system.value;
+  for (std::size_t t = 0; t < net.conductance.size(); ++t) {
+    const auto pa = std::size_t(net.throat_a[t]), pb = std::size_t(net.throat_b[t]);
+    if (pa == pb) continue;  // a pore facing its own image: the two sides cancel
+    const double K = net.conductance[t], gs = G.x * net.throat_offset[t].x + G.z * net.throat_offset[t].z;
+    const int32_t ua = b.unknown[pa], ub = b.unknown[pb];
     // Pore a: K (p_a - p_b - gs); pore b: K (p_b - p_a + gs); balance sum K (p_i - p_j) = -dV_i.
     if (ua >= 0) {
       row.push_back(ua), col.push_back(ua), val.push_back(K);
-      b_static_[std::size_t(ua)] += ub >= 0 ? K * gs : K * (p_fixed_[b] + gs);
+      b.b_static[std::size_t(ua)] += ub >= 0 ? K * gs : K * (b.p_fixed[pb] + gs);
     }
     if (ub >= 0) {
       row.push_back(ub), col.push_back(ub), val.push_back(K);
-      b_static_[std::size_t(ub)] += ua >= 0 ? -K * gs : K * (p_fixed_[a] - gs);
+      b.b_static[std::size_t(ub)] += ua >= 0 ? -K * gs : K * (b.p_fixed[pa] - gs);
     }
     if (ua >= 0 && ub >= 0) row.push_back(std::max(ua, ub)), col.push_back(std::min(ua, ub)), val.push_back(-K);
   }
   t0 = std::chrono::steady_clock::now();
-  report_.solver = solver_.factorize(std::size_t(nu), row, col, val);
-  report_.seconds_factorisation = since(t0);
+  b.report.solver = b.solver.factorize(std::size_t(nu), row, col, val);
+  b.report.seconds_factorisation = since(t0);
+  // The pores' edges between two spheres, each once (about 6 000 against 36 000 pore slots at N = 1000).
+  b.sphere_edges.clear();
+  for (std::size_t r = 0; r < np; ++r)
+    for (std::size_t i = 0; i < 4; ++i)
+      for (std::size_t j = i + 1; j < 4; ++j)
+        if (net.plate[r][i] < 0 && net.plate[r][j] < 0)
+          b.sphere_edges.push_back(
+              {std::min(net.vertex[r][i], net.vertex[r][j]), std::max(net.vertex[r][i], net.vertex[r][j])});
+  std::sort(b.sphere_edges.begin(), b.sphere_edges.end());
+  b.sphere_edges.erase(std::unique(b.sphere_edges.begin(), b.sphere_edges.end()), b.sphere_edges.end());
+}
+
+FlowInputs inputs(const Box& box, std::span<const Vec3> pos, std::span<const double> radius, double y_bottom,
+                  double y_top, const FlowParams& params) {
+  FlowInputs in;
+  in.box = box;
+  in.pos.assign(pos.begin(), pos.end());
+  in.radius.assign(radius.begin(), radius.end());
+  in.y_bottom = y_bottom;
+  in.y_top = y_top;
+  in.params = params;
+  return in;
+}
+}  // namespace
+
+PoreFlow::PoreFlow() : cur_(std::make_unique<Build>()) {}
+
+void PoreFlow::forces(std::span<Vec3> out, Vec3 plate_force[2]) const { cur().cache.apply(p_, out, plate_force); }
+Mat3 PoreFlow::virial() const { return fluid_virial(cur().net, xv_, wall_, p_); }
+const PoreNetwork& PoreFlow::network() const { return cur().net; }
+const TriMesh& PoreFlow::mesh() const { return cur().tri.mesh(); }
+const FlowBuildReport& PoreFlow::report() const { return cur().report; }
+const PressureSystem& PoreFlow::system() const { return cur().system; }
+std::span<const Vec3> PoreFlow::build_positions() const { return cur().in.pos; }
+double PoreFlow::build_y_bottom() const { return cur().in.y_bottom; }
+double PoreFlow::build_y_top() const { return cur().in.y_top; }
+
+PoreFlow::PoreFlow(PoreFlow&&) noexcept = default;
+PoreFlow& PoreFlow::operator=(PoreFlow&&) noexcept = default;
+
+// A build still running owns only its own inputs and storage; it is waited for (the future's destructor
+// would block anyway) so that no thread outlives the object that started it.
+PoreFlow::~PoreFlow() {
+  if (pending_.valid()) {
+    pending_.wait();
+    thread_cap = 0;
+  }
+}
+
+void PoreFlow::adopt(std::unique_ptr<Build> b) {
+  spare_ = std::move(cur_);
+  cur_ = std::move(b);
+  const std::size_t np = cur_->net.size(), nu = cur_->system.n;
   p_.assign(np, 0);
   for (std::size_t r = 0; r < np; ++r)
-    if (unknown_[r] < 0) p_[r] = p_fixed_[r];
+    if (cur_->unknown[r] < 0) p_[r] = cur_->p_fixed[r];
   volume_.assign(np, 0);
   rate_.assign(np, 0);
-  b_.assign(std::size_t(nu), 0);
-  x_.assign(std::size_t(nu), 0);
-  vertex_positions(m, pos, xv_);
-  wall_[0] = y_bottom;
-  wall_[1] = y_top;
-  // The pores' edges between two spheres, each once (about 6 000 against 36 000 pore slots at N = 1000).
-  sphere_edges_.clear();
-  for (std::size_t r = 0; r < np; ++r)
-    for (std::size_t a = 0; a < 4; ++a)
-      for (std::size_t b = a + 1; b < 4; ++b)
-        if (net_.plate[r][a] < 0 && net_.plate[r][b] < 0)
-          sphere_edges_.push_back(
-              {std::min(net_.vertex[r][a], net_.vertex[r][b]), std::max(net_.vertex[r][a], net_.vertex[r][b])});
-  std::sort(sphere_edges_.begin(), sphere_edges_.end());
-  sphere_edges_.erase(std::unique(sphere_edges_.begin(), sphere_edges_.end()), sphere_edges_.end());
+  b_.assign(nu, 0);
+  x_.assign(nu, 0);
+  vertex_positions(cur_->tri.mesh(), cur_->in.pos, xv_);
+  wall_[0] = cur_->in.y_bottom;
+  wall_[1] = cur_->in.y_top;
+}
+
+void PoreFlow::rebuild(const Box& box, std::span<const Vec3> pos, std::span<const double> radius, double y_bottom,
+                       double y_top, const FlowParams& params) {
+  if (pending_.valid()) {
+    spare_ = pending_.get();
+    thread_cap = 0;
+  }
+  ready_.reset();
+  pending_in_.reset();
+  std::unique_ptr<Build> b = spare_ ? std::move(spare_) : std::make_unique<Build>();
+  b->in = inputs(box, pos, radius, y_bottom, y_top, params);
+  build(*b);
+  adopt(std::move(b));
+}
+
+void PoreFlow::start_rebuild(const Box& box, std::span<const Vec3> pos, std::span<const double> radius,
+                             double y_bottom, double y_top, const FlowParams& params, bool background) {
+  if (rebuild_pending()) adopt_rebuild();
+  std::unique_ptr<Build> b = spare_ ? std::move(spare_) : std::make_unique<Build>();
+  b->in = inputs(box, pos, radius, y_bottom, y_top, params);
+  pending_in_ = std::make_unique<FlowInputs>(b->in);
+  if (!background) {
+    build(*b);
+    ready_ = std::move(b);
+    return;
+  }
+  // The thread owns the build until it returns it; nothing else touches `b` meanwhile. The build is serial
+  // (CGAL, the network, CHOLMOD with one BLAS thread), so the run's loops keep to the calling thread until
+  // the adoption: the two threads get a core each.
+  pending_ = std::async(std::launch::async, [b = std::move(b)]() mutable {
+    build(*b);
+    return std::move(b);
+  });
+  thread_cap = 1;
+}
+
+void PoreFlow::adopt_rebuild() {
+  if (pending_.valid()) {
+    ready_ = pending_.get();
+    thread_cap = 0;
+  }
+  if (!ready_) return;
+  pending_in_.reset();
+  adopt(std::move(ready_));
+}
+
+void PoreFlow::permute_particles(std::span<const uint32_t> order) {
+  if (rebuild_pending()) throw std::logic_error("PoreFlow::permute_particles with a build pending");
+  Build& b = *cur_;
+  std::vector<int32_t> new_of_old(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) new_of_old[order[k]] = int32_t(k);
+  TriMesh& m = b.tri.mutable_mesh();
+  for (int32_t& q : m.vertex_particle)
+    if (q >= 0) q = new_of_old[std::size_t(q)];
+  for (auto& src : b.net.source)
+    for (int32_t& q : src)
+      if (q >= 0) q = new_of_old[std::size_t(q)];
+  std::vector<Vec3> pos(order.size());
+  std::vector<double> rad(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) pos[k] = b.in.pos[order[k]], rad[k] = b.in.radius[order[k]];
+  b.in.pos.swap(pos);
+  b.in.radius.swap(rad);
+  b.cache.build(b.net, m, b.in.params.gradient);
 }
 
 void PoreFlow::solve(std::span<const Vec3> pos, std::span<const Vec3> vel, double y_bottom, double y_top,
                      const Vec3 plate_vel[2]) {
-  const TriMesh& m = tri_.mesh();
+  const Build& c = cur();
+  const TriMesh& m = c.tri.mesh();
   wall_[0] = y_bottom;
   wall_[1] = y_top;
   vertex_positions(m, pos, xv_);
-  pore_volume_rates(net_, m, xv_, wall_, vel, plate_vel, volume_, rate_);
-  for (std::size_t r = 0; r < net_.size(); ++r)
-    if (unknown_[r] >= 0) b_[std::size_t(unknown_[r])] = b_static_[std::size_t(unknown_[r])] - rate_[r];
-  solver_.solve(b_, x_);
-  for (std::size_t r = 0; r < net_.size(); ++r)
-    if (unknown_[r] >= 0) p_[r] = x_[std::size_t(unknown_[r])];
+  pore_volume_rates(c.net, m, xv_, wall_, vel, plate_vel, volume_, rate_);
+  for (std::size_t r = 0; r < c.net.size(); ++r)
+    if (c.unknown[r] >= 0) b_[std::size_t(c.unknown[r])] = c.b_static[std::size_t(c.unknown[r])] - rate_[r];
+  c.solver.solve(b_, x_);
+  for (std::size_t r = 0; r < c.net.size(); ++r)
+    if (c.unknown[r] >= 0) p_[r] = x_[std::size_t(c.unknown[r])];
 }
 
 double PoreFlow::edge_change(std::span<const Vec3> pos) {
-  const TriMesh& m = tri_.mesh();
-  if (sphere_edges_.empty()) return 0;
+  const TriMesh& m = cur().tri.mesh();
+  if (cur().sphere_edges.empty()) return 0;
   vertex_positions(m, pos, xv_check_);
   double worst = 0;
-  for (const auto& e : sphere_edges_) {
+  for (const auto& e : cur().sphere_edges) {
     const auto va = std::size_t(e[0]), vb = std::size_t(e[1]);
     worst = std::max(worst, norm2((xv_check_[vb] - xv_check_[va]) - (m.vertex_pos[vb] - m.vertex_pos[va])));
   }
@@ -143,7 +271,7 @@ double PoreFlow::mean_pressure() const {
 double PoreFlow::bottom_pressure() const {
   double s = 0, w = 0;
   for (std::size_t r = 0; r < p_.size(); ++r) {
-    const auto& pl = net_.plate[r];
+    const auto& pl = cur().net.plate[r];
     if (pl[0] != 0 && pl[1] != 0 && pl[2] != 0 && pl[3] != 0) continue;
     s += std::abs(volume_[r]) * p_[r];
     w += std::abs(volume_[r]);
@@ -152,11 +280,11 @@ double PoreFlow::bottom_pressure() const {
 }
 
 std::vector<double> PoreFlow::throat_flux() const {
-  std::vector<double> q(net_.conductance.size());
-  const Vec3 G = params_.gradient;
+  std::vector<double> q(cur().net.conductance.size());
+  const Vec3 G = cur().in.params.gradient;
   for (std::size_t t = 0; t < q.size(); ++t) {
-    const double gs = G.x * net_.throat_offset[t].x + G.z * net_.throat_offset[t].z;
-    q[t] = net_.conductance[t] * (p_[std::size_t(net_.throat_a[t])] - p_[std::size_t(net_.throat_b[t])] - gs);
+    const double gs = G.x * cur().net.throat_offset[t].x + G.z * cur().net.throat_offset[t].z;
+    q[t] = cur().net.conductance[t] * (p_[std::size_t(cur().net.throat_a[t])] - p_[std::size_t(cur().net.throat_b[t])] - gs);
   }
   return q;
 }
@@ -165,7 +293,7 @@ double PoreFlow::plate_flux(int b) const {
   const auto q = throat_flux();
   double s = 0;
   for (std::size_t t = 0; t < q.size(); ++t) {
-    const int da = net_.dirichlet[std::size_t(net_.throat_a[t])], db = net_.dirichlet[std::size_t(net_.throat_b[t])];
+    const int da = cur().net.dirichlet[std::size_t(cur().net.throat_a[t])], db = cur().net.dirichlet[std::size_t(cur().net.throat_b[t])];
     if (da < 0 && db == b) s += q[t];
     if (db < 0 && da == b) s -= q[t];
   }
@@ -174,22 +302,22 @@ double PoreFlow::plate_flux(int b) const {
 
 PoreFlow::Balance PoreFlow::balance() const {
   Balance out;
-  const std::size_t np = net_.size();
+  const std::size_t np = cur().net.size();
   if (np == 0) return out;
   const auto q = throat_flux();
   std::vector<double> net_out(np, 0);
   double boundary = 0;  // out of the unknown pores into imposed-pressure ones
   for (std::size_t t = 0; t < q.size(); ++t) {
-    const auto a = std::size_t(net_.throat_a[t]), b = std::size_t(net_.throat_b[t]);
+    const auto a = std::size_t(cur().net.throat_a[t]), b = std::size_t(cur().net.throat_b[t]);
     net_out[a] += q[t];
     net_out[b] -= q[t];
-    if (unknown_[a] >= 0 && unknown_[b] < 0) boundary += q[t];
-    if (unknown_[b] >= 0 && unknown_[a] < 0) boundary -= q[t];
+    if (cur().unknown[a] >= 0 && cur().unknown[b] < 0) boundary += q[t];
+    if (cur().unknown[b] >= 0 && cur().unknown[a] < 0) boundary -= q[t];
   }
   double scale = 0, total = 0, worst = 0;
   for (std::size_t r = 0; r < np; ++r) {
     scale += std::abs(rate_[r]);
-    if (unknown_[r] < 0) continue;
+    if (cur().unknown[r] < 0) continue;
     total += rate_[r];
     worst = std::max(worst, std::abs(net_out[r] + rate_[r]));
   }

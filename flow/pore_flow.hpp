@@ -1,19 +1,24 @@
-// DEM-PFV as one system of the run loop (docs/pore_flow.md section 3): rebuild() triangulates, builds the pore
+// DEM-PFV as one system of the run loop (docs/pore_flow.md section 3): a build triangulates, builds the pore
 // network, assembles K and factorises it (once per triangulation); solve() forms the right-hand side from
 // the current velocities and back-substitutes; forces() gathers the fluid forces. Reads only spans.
 //
 // Wiring into the run loop (one system, `fluid.coupling` on):
-// - at every neighbour rebuild in the shear phase: rebuild(box, pos, radius, plates[0].y, plates[1].y,
-//   params) and take the lubrication edges from mesh_edges(mesh()) (one triangulation for both);
+// - a network build: rebuild(box, pos, radius, plates[0].y, plates[1].y, params) at once, or
+//   start_rebuild(...) on a thread of its own while the steps go on with the current network, then
+//   adopt_rebuild() at a step the caller fixed beforehand (the run does not depend on when the thread
+//   finishes: the same bits on any thread count); the lubrication edges come from mesh_edges(mesh());
 // - every step, where the lubrication forces are computed (same velocities): solve(pos, vel,
 //   plates[0].y, plates[1].y, {plates[0].vel, plates[1].vel}), then forces(f_fluid, plate_force):
 //   add f_fluid to the particle forces (glued particles carry theirs to the plates as any other force)
 //   and plate_force[b] to plate b; virial() / V is the fluid stress; mean_pressure() and
 //   bottom_pressure() go to /observables, pressure() and volume() to the snapshot frames;
-// - restart: save build_positions(), build_y_bottom(), build_y_top() and rebuild from them on restart
-//   (the flow is incompressible: the pressures are recomputed by the next solve).
+// - restart: save the inputs of the current build (build_positions(), build_y_bottom(), build_y_top()) and
+//   of a pending one (pending_inputs()), and rebuild from them (the flow is incompressible: the pressures
+//   are recomputed by the next solve).
 #pragma once
 #include <array>
+#include <future>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -40,17 +45,44 @@ struct FlowBuildReport {
   double seconds_triangulation = 0, seconds_network = 0, seconds_factorisation = 0;
 };
 
+// The inputs of one network build: what a restart saves to rebuild the same network bit for bit.
+struct FlowInputs {
+  Box box;
+  std::vector<Vec3> pos;
+  std::vector<double> radius;
+  double y_bottom = 0, y_top = 0;
+  FlowParams params;
+};
+
 class PoreFlow {
  public:
+  PoreFlow();
+  ~PoreFlow();
+  PoreFlow(PoreFlow&&) noexcept;
+  PoreFlow& operator=(PoreFlow&&) noexcept;
+
+  // Builds the network of these inputs and uses it from now on (a pending build is waited for and dropped).
   void rebuild(const Box& box, std::span<const Vec3> pos, std::span<const double> radius, double y_bottom, double y_top,
                const FlowParams& params);
+  // Starts building the network of these inputs (copied) on a thread of its own when `background`, else at
+  // once; the current network stays in use until adopt_rebuild(). One pending build at a time.
+  void start_rebuild(const Box& box, std::span<const Vec3> pos, std::span<const double> radius, double y_bottom,
+                     double y_top, const FlowParams& params, bool background);
+  bool rebuild_pending() const { return pending_.valid() || ready_ != nullptr; }
+  const FlowInputs* pending_inputs() const { return pending_in_.get(); }
+  // Waits for the pending build (if it runs on its thread) and makes it the current network.
+  void adopt_rebuild();
+  // The run loop renumbered the particles (new index k holds the particle that was order[k]): the current
+  // network follows. A pending build must not exist (it was started on the old numbering).
+  void permute_particles(std::span<const uint32_t> order);
+
   // Pore pressures for the current positions and velocities (plate_vel: bottom, top; only y moves volume).
   void solve(std::span<const Vec3> pos, std::span<const Vec3> vel, double y_bottom, double y_top,
              const Vec3 plate_vel[2]);
   // Fluid force on every particle (out, overwritten) and on the two plates, from the last solve.
-  void forces(std::span<Vec3> out, Vec3 plate_force[2]) const { cache_.apply(p_, out, plate_force); }
+  void forces(std::span<Vec3> out, Vec3 plate_force[2]) const;
   // Fluid virial (fluid_forces.hpp) at the last solve; divide by the volume for the stress.
-  Mat3 virial() const { return fluid_virial(net_, xv_, wall_, p_); }
+  Mat3 virial() const;
   double mean_pressure() const;    // weighted by pore volume
   double bottom_pressure() const;  // over the pores touching the bottom plate, weighted by volume
   // Flux of each throat from pore a to pore b, K (p_a - p_b - G . offset), at the last solve.
@@ -74,32 +106,28 @@ class PoreFlow {
   std::span<const double> pressure() const { return p_; }
   std::span<const double> volume() const { return volume_; }     // at the last solve
   std::span<const double> volume_rate() const { return rate_; }  // dV/dt = E v at the last solve
-  const PoreNetwork& network() const { return net_; }
-  const TriMesh& mesh() const { return tri_.mesh(); }
-  const FlowBuildReport& report() const { return report_; }
-  const PressureSystem& system() const { return system_; }
+  const PoreNetwork& network() const;
+  const TriMesh& mesh() const;
+  const FlowBuildReport& report() const;
+  const PressureSystem& system() const;
   // Right-hand side of the unknowns at the last solve (imposed pressures and gradient minus dV/dt).
   std::span<const double> rhs() const { return b_; }
-  // Inputs of the last rebuild, for the restart: rebuilding from them gives the same mesh and matrix, so
+  // Inputs of the current build, for the restart: rebuilding from them gives the same mesh and matrix, so
   // a coupled restart continues bit for bit.
-  std::span<const Vec3> build_positions() const { return build_pos_; }
-  double build_y_bottom() const { return tri_.mesh().y_bottom; }
-  double build_y_top() const { return tri_.mesh().y_top; }
+  std::span<const Vec3> build_positions() const;
+  double build_y_bottom() const;
+  double build_y_top() const;
+
+  struct Build;  // one network build (flow/pore_flow.cpp)
 
  private:
-  Triangulation tri_;
-  PoreNetwork net_;
-  PressureSolver solver_;
-  FluidForceCache cache_;
-  FlowParams params_;
-  FlowBuildReport report_;
-  PressureSystem system_;
-  std::vector<int32_t> unknown_;  // pore -> unknown (-1: imposed pressure)
-  std::vector<double> p_fixed_;   // imposed pressures (Dirichlet pores)
-  std::vector<double> b_static_;  // right-hand side from imposed pressures and the gradient
+  const Build& cur() const { return *cur_; }
+  void adopt(std::unique_ptr<Build> b);
+  std::unique_ptr<Build> cur_, spare_, ready_;  // spare_: the last build's storage (its CGAL triangulation) for the next
+  std::future<std::unique_ptr<Build>> pending_;
+  std::unique_ptr<FlowInputs> pending_in_;
   std::vector<double> p_, volume_, rate_, b_, x_;
-  std::vector<Vec3> xv_, xv_check_, build_pos_;
-  std::vector<std::array<int32_t, 2>> sphere_edges_;  // the pores' sphere-sphere edges, each once (edge_change)
+  std::vector<Vec3> xv_, xv_check_;
   double wall_[2] = {0, 0};
 };
 

@@ -77,7 +77,8 @@ SolverReport PressureSolver::factorize(std::size_t n, std::span<const int32_t> r
   // times slower and its solve no faster (both stream L from memory). A CHOLMOD built without METIS gets its
   // default orderings (AMD first).
   bool metis = true;
-  auto attempt = [&](Eigen::CholmodMode mode, double shift, const char* name) {
+  auto attempt = [&](Eigen::CholmodMode mode, double relative_shift, const char* name) {
+    const double shift = relative_shift * dmax;
     ++rep.attempts;
     f.setMode(mode);
     cholmod_common& c = f.cholmod();
@@ -101,6 +102,7 @@ SolverReport PressureSolver::factorize(std::size_t n, std::span<const int32_t> r
       rep.ok = true;
       rep.method = name ? name : f.kind();
       rep.shift = shift;
+      rep.relative_shift = relative_shift;
       const cholmod_common& cm = f.cholmod();
       rep.factor_nonzeros = cm.lnz;
       rep.factor_flops = cm.fl;
@@ -113,7 +115,7 @@ SolverReport PressureSolver::factorize(std::size_t n, std::span<const int32_t> r
   if (!attempt(Eigen::CholmodAuto, 0, nullptr) && !attempt(Eigen::CholmodLDLt, 0, "simplicial LDLt")) {
     // Regularised retries: shift the diagonal by a growing fraction of its largest entry.
     for (double s = 1e-12; s <= 1e-2 && !rep.ok; s *= 100)
-      attempt(Eigen::CholmodSupernodalLLt, s * dmax, "shifted LLt");
+      attempt(Eigen::CholmodSupernodalLLt, s, "shifted LLt");
   }
   impl_->ok = rep.ok;
   return rep;

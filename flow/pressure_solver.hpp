@@ -17,6 +17,7 @@ struct SolverReport {
   int64_t failed_row = -1;  // unknown at which the first attempt failed (-1: none)
   int attempts = 0;
   double shift = 0;            // diagonal shift of the accepted factorisation
+  double relative_shift = 0;   // that shift over the matrix's largest diagonal entry
   double factor_nonzeros = 0;  // nnz(L) of the accepted factorisation (fill-in of the ordering)
   double factor_flops = 0;     // floating-point operations of the factorisation (CHOLMOD's estimate)
   int ordering = -1;           // CHOLMOD ordering used (CHOLMOD_AMD = 2, CHOLMOD_METIS = 3, ...)

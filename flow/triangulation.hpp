@@ -60,6 +60,8 @@ class Triangulation {
   // previous one's cell (insertion hint). Positions need not be wrapped.
   void build(const Box& box, std::span<const Vec3> pos, std::span<const double> radius, double y_bottom, double y_top);
   const TriMesh& mesh() const { return mesh_; }
+  // For renumbering the particles of a kept mesh (PoreFlow::permute_particles): vertex_particle only.
+  TriMesh& mutable_mesh() { return mesh_; }
 
  private:
   void build_with_margin(const Box& box, std::span<const Vec3> pos, std::span<const double> radius, double y_bottom,

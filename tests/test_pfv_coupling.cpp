@@ -230,3 +230,46 @@ TEST(PoreFlowCoupling, KeptNetworkRebuildsLessAndRestartsExactly) {
   EXPECT_TRUE(test::same_bits(one.fluid.force, resumed.fluid.force));
   EXPECT_TRUE(test::same_bits(one.fluid.pressure, resumed.fluid.pressure));
 }
+
+// fluid.rebuild_lag: a due network is built from that step's positions (on its own thread when the run has
+// two) and adopted a fixed number of steps later. The run is the same bits on 1 and 2 threads (the step of
+// adoption does not depend on when the thread finishes), differs from the unlagged run (the lag acts), and
+// a restart taken while a build is under way (its inputs are in restart.h5) continues bit for bit.
+TEST(PoreFlowCoupling, LaggedNetworkSameOnAnyThreadsAndRestartsExactly) {
+  const char* text =
+      "[particles]\ncount = 300\nseed = 11\n[shear]\ninertial_number = 0.14\n"
+      "[fluid]\nviscous_number = 0.2\ncoupling = true\nalpha = 100.0\nrebuild = \"edges\"\nrebuild_lag = 60\n"
+      "[lubrication]\npairs = \"triangulation\"\nrebuild_displacement = 0.1\n"
+      "[run]\nobserve_interval = 100\nsnapshot_interval = 300\n[output]\nprogress = false\n";
+  auto scene = [&](const char* steps, const char* extra = nullptr) {
+    Scene s = load_scene_text(text, "lagged.toml");
+    s.set(steps);
+    if (extra) s.set(extra);
+    return s;
+  };
+  const std::string base = scratch_dir("pfv_lag");
+  const World one = test::run(scene("run.steps=600"), base + "_1", 1);
+  const World two = test::run(scene("run.steps=600"), base + "_2", 2);
+  EXPECT_GE(one.fluid.builds, 3);
+  EXPECT_TRUE(test::same_bits(one.p.pos, two.p.pos));
+  EXPECT_TRUE(test::same_bits(one.p.vel, two.p.vel));
+  EXPECT_TRUE(test::same_bits(one.fluid.pressure, two.fluid.pressure));
+  EXPECT_EQ(one.fluid.builds, two.fluid.builds);
+  const World now = test::run(scene("run.steps=600", "fluid.rebuild_lag=0"), base + "_0", 1);
+  EXPECT_FALSE(test::same_bits(one.p.pos, now.p.pos));
+
+  test::run(scene("run.steps=300"), base + "_first", 2);
+  {
+    auto f = h5::open_file(base + "_first/restart.h5");
+    auto r = h5::group(f.id(), "/restart");
+    ASSERT_TRUE(h5::exists(r.id(), "flow_next_pos")) << "the restart must be taken while a build is under way";
+    EXPECT_GT(h5::attr_int(r.id(), "flow_next_step"), 300);
+  }
+  Scene cont = load_scene_text(read_scene_toml(base + "_first/run.h5"), "stored");
+  cont.set("run.steps=600");
+  const World resumed = test::run(cont, base + "_second", 2, base + "_first/run.h5");
+  EXPECT_EQ(resumed.step, one.step);
+  EXPECT_TRUE(test::same_bits(one.p.pos, resumed.p.pos));
+  EXPECT_TRUE(test::same_bits(one.p.vel, resumed.p.vel));
+  EXPECT_TRUE(test::same_bits(one.fluid.pressure, resumed.fluid.pressure));
+}

@@ -109,6 +109,12 @@ RestartData load_restart(const std::string& arg, World& w) {
     w.fluid.build_y[0] = h5::attr_double(r.id(), "flow_build_y_bottom");
     w.fluid.build_y[1] = h5::attr_double(r.id(), "flow_build_y_top");
   }
+  if (h5::exists(r.id(), "flow_next_pos")) {
+    w.fluid.next_pos = read_vec3(r.id(), "flow_next_pos");
+    w.fluid.next_y[0] = h5::attr_double(r.id(), "flow_next_y_bottom");
+    w.fluid.next_y[1] = h5::attr_double(r.id(), "flow_next_y_top");
+    w.fluid.next_step = h5::attr_int(r.id(), "flow_next_step");
+  }
   // Observables up to the restart step (a run killed later may have recorded more).
   if (h5::exists(f.id(), "/observables")) {
     auto g = h5::group(f.id(), "/observables");

@@ -196,6 +196,12 @@ void RunFile::snapshot(const World& w) {
     h5::attr(r.id(), "flow_build_y_bottom", w.fluid.build_y[0]);
     h5::attr(r.id(), "flow_build_y_top", w.fluid.build_y[1]);
   }
+  if (w.fluid.next_step >= 0) {  // a lagged build under way: its inputs and the step it is adopted at
+    write_vec3(r.id(), "flow_next_pos", w.fluid.next_pos);
+    h5::attr(r.id(), "flow_next_y_bottom", w.fluid.next_y[0]);
+    h5::attr(r.id(), "flow_next_y_top", w.fluid.next_y[1]);
+    h5::attr(r.id(), "flow_next_step", w.fluid.next_step);
+  }
   for (int k = 0; k < 2; ++k) {
     const std::string s = std::to_string(k);
     write_vec3(r.id(), "wall_spring" + s, w.walls.spring[k]);

@@ -1,5 +1,6 @@
 // Pair list (cell list, and the triangulation edges that lubrication uses) when it may have gone stale.
 #include "ecs/neighbour_rebuild.hpp"
+#include "ecs/pore_flow_build.hpp"
 #include "ecs/schedule.hpp"
 
 namespace densus::systems {

@@ -6,7 +6,11 @@
 // Runs where lubrication runs (same velocities); the confinement is dry.
 #include <chrono>
 
-#include "ecs/neighbour_rebuild.hpp"
+#include <cmath>
+#include <string>
+
+#include "ecs/pore_flow_build.hpp"
+#include "ecs/run_error.hpp"
 #include "ecs/schedule.hpp"
 #include "flow/pore_flow.hpp"
 
@@ -14,6 +18,23 @@ namespace densus::systems {
 namespace {
 double since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// A solve whose mass balance is off by more than this (per pore, over the mean |dV/dt|; round-off is
+// 1e-12-1e-10) is not trusted. Checked at every step on a factor that needed the fallbacks, and on the
+// observation steps otherwise.
+constexpr double kBalanceLimit = 1e-6;
+
+void check_solve(const World& w, const PoreFlow& flow) {
+  const PoreFlow::Balance b = flow.balance();
+  if (b.pore <= kBalanceLimit && b.total <= kBalanceLimit) return;  // NaN fails both and stops
+  const SolverReport& s = flow.report().solver;
+  throw RunError("shear step " + std::to_string(w.step) + ": the pore pressures do not balance the volume rates (" +
+                 "worst pore " + std::to_string(b.pore) + ", whole network " + std::to_string(b.total) +
+                 " of the rates, limit " + std::to_string(kBalanceLimit) + ") on the network's factor (" +
+                 s.method + (s.relative_shift > 0 ? ", relative shift " + std::to_string(s.relative_shift) : "") +
+                 "): the pressure matrix is singular or nearly so (a part of the network without an imposed "
+                 "pressure, or closed throats); raise fluid.conductance_floor or check fluid.top / fluid.bottom");
 }
 }  // namespace
 
@@ -31,6 +52,8 @@ extern const System pore_flow{
       auto t0 = std::chrono::steady_clock::now();
       const Vec3 plate_vel[2] = {w.plates[0].vel, w.plates[1].vel};
       f.flow->solve(w.p.pos, w.p.vel, w.plates[0].y, w.plates[1].y, plate_vel);
+      if (f.flow->report().solver.failed_row >= 0 || w.step % c.settings.observe_interval == 0)
+        check_solve(w, *f.flow);
       f.pressure.assign(f.flow->pressure().begin(), f.flow->pressure().end());
       f.volume.assign(f.flow->volume().begin(), f.flow->volume().end());
       f.seconds_solve += since(t0);

@@ -1,0 +1,226 @@
+#include "ecs/pore_flow_build.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "ecs/particle_order.hpp"
+#include "ecs/run_error.hpp"
+#include "flow/pore_flow.hpp"
+#include "kernels/grain.hpp"
+
+namespace densus {
+namespace {
+
+double since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The kept network is stale when a pore edge between two spheres changed by more than twice the rebuild
+// displacement (the relative displacement the per-sphere tolerance allows); lubrication.rebuild_interval
+// does not apply (the restart does not keep the build's step).
+// This measures the mesh's own distortion, affine shear included, where the Verlet bound on the pair list
+// (2 max|non-affine displacement| + strain * reach) over-estimates it: the pair list needs a bound over
+// every pair within reach, the network only its edges. Depends only on the build inputs and the current
+// positions, so a restart (which rebuilds the same network) decides the same.
+bool network_due(const Settings& set, const World& w) {
+  if (!w.fluid.flow) return true;
+  return w.fluid.flow->edge_change(w.p.pos) > 2 * set.tri_rebuild_displacement * set.radius_mean;
+}
+
+// A network is built from its inputs in particle-id order and then renumbered to the run's current order:
+// the triangulation (hence the pores' numbering and every sum over them) depends on the order its points
+// come in, and the Morton reorder renumbers the particles between a network's build and a restart that
+// rebuilds it. So every build of the same positions gives the same network, bit for bit.
+struct IdInputs {
+  std::vector<uint32_t> by_id;  // by_id[k]: current index of the particle with the k-th smallest id (empty: identity)
+  std::vector<Vec3> pos;
+  std::vector<double> radius;
+};
+IdInputs id_inputs(const World& w, const std::vector<Vec3>& pos) {
+  IdInputs in;
+  in.by_id = id_order(w.p.id);
+  if (in.by_id.empty()) {
+    in.pos = pos;
+    in.radius = w.p.radius;
+    return in;
+  }
+  in.pos.resize(pos.size());
+  in.radius.resize(pos.size());
+  for (std::size_t k = 0; k < pos.size(); ++k) {
+    in.pos[k] = pos[in.by_id[k]];
+    in.radius[k] = w.p.radius[in.by_id[k]];
+  }
+  return in;
+}
+// The built network, numbered by id rank, renumbered to the current indices.
+void to_current_order(World& w) {
+  const std::vector<uint32_t> by_id = id_order(w.p.id);
+  if (by_id.empty()) return;
+  std::vector<uint32_t> order(by_id.size());  // order[current index] = id rank
+  for (std::size_t k = 0; k < by_id.size(); ++k) order[by_id[k]] = uint32_t(k);
+  w.fluid.flow->permute_particles(order);
+}
+
+FlowParams flow_params(const Settings& set) {
+  FlowParams fp = set.flow;
+  fp.viscosity = set.viscosity;
+  return fp;
+}
+
+void update_pore_vertices(World& w) {
+  Fluid& f = w.fluid;
+  const PoreNetwork& net = f.flow->network();
+  f.pore_vertices.resize(4 * net.size());
+  for (std::size_t r = 0; r < net.size(); ++r)
+    for (std::size_t k = 0; k < 4; ++k)
+      f.pore_vertices[4 * r + k] = f.flow->mesh().vertex_particle[std::size_t(net.vertex[r][k])];
+}
+
+// What every network build is checked for, when it is put to use.
+void use_build(const Settings& set, World& w) {
+  Fluid& f = w.fluid;
+  const FlowBuildReport& r = f.flow->report();
+  f.seconds_triangulation += r.seconds_triangulation;
+  f.seconds_network += r.seconds_network;
+  f.seconds_factorisation += r.seconds_factorisation;
+  ++f.builds;
+  // The factorisation (flow/pressure_solver.hpp). None succeeded: no pressure can be trusted. Accepted only
+  // by the fallbacks (LDLt, then a diagonal shift): the matrix was singular or nearly so (a part of the
+  // network without an imposed pressure, throats closed to zero); counted and said, and the pore_flow
+  // system then checks every solve's mass balance.
+  const SolverReport& s = r.solver;
+  const std::string where = "shear step " + std::to_string(w.step) + ": the pore network's pressure matrix (" +
+                            std::to_string(r.unknowns) + " unknown pores, " + std::to_string(r.throats) +
+                            " throats)";
+  if (!s.ok)
+    throw RunError(where + " could not be factorised (first failure at unknown " + std::to_string(s.failed_row) +
+                   ", also with LDLt and diagonal shifts up to 1e-2 of its largest entry): no pore pressure can be "
+                   "trusted. A part of the network has no imposed pressure or its throats are closed: check "
+                   "fluid.top / fluid.bottom, or raise fluid.conductance_floor");
+  if (s.failed_row >= 0) {
+    ++f.shifted_factorisations;
+    if (f.first_shift_step < 0) f.first_shift_step = w.step;
+    f.worst_shift = std::max(f.worst_shift, s.relative_shift);
+    if (f.shifted_factorisations <= 3)
+      std::fprintf(stderr,
+                   "densus: warning: %s was not positive definite (first failure at unknown %lld); accepted as %s "
+                   "with a relative diagonal shift of %.3g; every solve on it is checked\n",
+                   where.c_str(), (long long)s.failed_row, s.method.c_str(), s.relative_shift);
+  }
+  update_pore_vertices(w);
+  // Drag rate of each sphere from its pores, each treated as closed but for its own throats:
+  // a pore's pressure answers a unit vertex velocity u with p = u . v / sum K, whose force is u p.
+  const PoreNetwork& net = f.flow->network();
+  std::vector<double> ksum(net.size(), 0.0), D(w.p.size(), 0.0);
+  for (std::size_t t = 0; t < net.conductance.size(); ++t) {
+    ksum[std::size_t(net.throat_a[t])] += net.conductance[t];
+    ksum[std::size_t(net.throat_b[t])] += net.conductance[t];
+  }
+  for (std::size_t r = 0; r < net.size(); ++r)
+    for (std::size_t k = 0; k < 4; ++k) {
+      const int32_t q = f.pore_vertices[4 * r + k];
+      if (q >= 0 && ksum[r] > 0) D[std::size_t(q)] += norm2(net.force_vec[r][k]) / ksum[r];
+    }
+  f.max_dt_D = 0;
+  std::size_t worst = 0;
+  for (std::size_t q = 0; q < D.size(); ++q)
+    if (w.p.body[q] == uint8_t(Body::free) && w.dt * D[q] / w.p.mass[q] > f.max_dt_D) {
+      f.max_dt_D = w.dt * D[q] / w.p.mass[q];
+      worst = q;
+    }
+  // The explicit update of a sphere's drag alone diverges beyond dt D = 2 (v' = v (1 - dt D)), but D here is
+  // the sphere's own pores only: neighbours sharing those pores stiffen the coupled drag, and the measured
+  // limit on this estimate is about 0.4 (bench/RESULTS.md, stability map II: 0.36 and 0.42 ran, 0.43, 0.84
+  // and 1.68 diverged within 10-40 steps). Stop with the cause rather than an overlap or a runaway later.
+  constexpr double limit = 0.4;
+  if (f.max_dt_D > limit)
+    throw RunError("shear step " + std::to_string(w.step) + ": the DEM-PFV drag on particle " +
+                   std::to_string(w.p.id[worst]) + " is too stiff for the explicit step (dt D_fluid = " +
+                   std::to_string(f.max_dt_D) + " > " + std::to_string(limit) +
+                   ", nearly closed pores): lower time.step_factor (dt scales it linearly) or raise "
+                   "fluid.conductance_floor");
+  f.force.assign(w.p.size(), Vec3{});
+  f.pressure.assign(net.size(), 0.0);
+  f.volume.assign(net.size(), 0.0);
+}
+
+// The lagged build on its own thread when the run has another one (PoreFlow::start_rebuild then runs the
+// step's loops on the calling thread alone until the adoption, so the two do not share a core).
+void start(const Settings& set, World& w) {
+  Fluid& f = w.fluid;
+  const IdInputs in = id_inputs(w, f.next_pos);
+  f.flow->start_rebuild(w.box, in.pos, in.radius, f.next_y[0], f.next_y[1], flow_params(set), worker_count() > 1);
+}
+
+}  // namespace
+
+// The pore network (and the lubrication edges taken from its mesh) is kept across pair-list rebuilds until
+// its own criterion fires.
+bool kept_network(const Settings& set, const World& w) {
+  return set.fluid_coupling && set.flow_rebuild_edges && w.phase == Phase::shear;
+}
+
+NetworkAction network_action(const Settings& set, const World& w) {
+  if (!kept_network(set, w)) return NetworkAction::build;
+  const Fluid& f = w.fluid;
+  if (f.next_step >= 0) return w.step >= f.next_step ? NetworkAction::adopt : NetworkAction::keep;
+  if (!network_due(set, w)) return NetworkAction::keep;
+  return set.flow_rebuild_lag > 0 && f.flow ? NetworkAction::start : NetworkAction::build;
+}
+
+void rebuild_pore_flow(const Settings& set, World& w, const std::vector<Vec3>* build_pos, const double* build_y) {
+  // The network follows the particles from the build positions (flow/pore_network.hpp vertex_positions).
+  Fluid& f = w.fluid;
+  if (!f.flow) f.flow = std::make_shared<PoreFlow>();
+  if (build_pos) {
+    f.build_pos = *build_pos;
+    f.build_y[0] = build_y[0];
+    f.build_y[1] = build_y[1];
+  } else {
+    f.build_pos = w.p.pos;
+    f.build_y[0] = w.plates[0].y;
+    f.build_y[1] = w.plates[1].y;
+  }
+  const IdInputs in = id_inputs(w, f.build_pos);
+  f.flow->rebuild(w.box, in.pos, in.radius, f.build_y[0], f.build_y[1], flow_params(set));
+  to_current_order(w);
+  use_build(set, w);
+}
+
+void start_pore_flow(const Settings& set, World& w) {
+  Fluid& f = w.fluid;
+  f.next_pos = w.p.pos;
+  f.next_y[0] = w.plates[0].y;
+  f.next_y[1] = w.plates[1].y;
+  f.next_step = w.step + set.flow_rebuild_lag;
+  update_pore_vertices(w);  // the current network, renumbered with the particles
+  start(set, w);
+}
+
+void adopt_pore_flow(const Settings& set, World& w) {
+  Fluid& f = w.fluid;
+  const auto t0 = std::chrono::steady_clock::now();
+  f.flow->adopt_rebuild();
+  f.seconds_wait += since(t0);
+  to_current_order(w);
+  f.build_pos.swap(f.next_pos);
+  f.build_y[0] = f.next_y[0];
+  f.build_y[1] = f.next_y[1];
+  f.next_pos.clear();
+  f.next_step = -1;
+  use_build(set, w);
+}
+
+void restore_pore_flow(const Settings& set, World& w) {
+  Fluid& f = w.fluid;
+  if (f.flow || !set.fluid_coupling || w.phase != Phase::shear) return;
+  if (f.build_pos.size() == w.p.size())
+    rebuild_pore_flow(set, w, &f.build_pos, f.build_y);
+  else
+    rebuild_pore_flow(set, w);
+  if (f.next_step >= 0 && f.next_pos.size() == w.p.size()) start(set, w);
+}
+
+}  // namespace densus
