@@ -141,6 +141,7 @@ if(DENSUS_TESTS)
     tests/test_schedule.cpp
     tests/test_pore_network.cpp
     tests/test_throat_geometry.cpp
+    tests/test_flow_failures.cpp
     tests/test_pore_flow.cpp
     tests/test_pairs_export.cpp
     tests/test_reorder.cpp

@@ -55,6 +55,8 @@ std::array<Vec3, 4> pore_points(const PoreNetwork& net, std::size_t pore, std::s
   return cell_points(net.vertex[pore], xv);
 }
 
+std::function<void(PoreNetwork&)> network_fault_hook;
+
 PoreNetwork build_pore_network(const TriMesh& m, std::span<const double> radius, const FlowParams& fp) {
   PoreNetwork net;
   const double wall[2] = {m.y_bottom, m.y_top};
@@ -163,6 +165,7 @@ PoreNetwork build_pore_network(const TriMesh& m, std::span<const double> radius,
       }
     }
   }
+  if (network_fault_hook) network_fault_hook(net);
   return net;
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -57,6 +58,11 @@ struct PoreNetwork {
 };
 
 PoreNetwork build_pore_network(const TriMesh& mesh, std::span<const double> radius, const FlowParams& params);
+
+// Test-only fault injection: when set, called at the end of every build_pore_network with the finished
+// network, so a test can close throats (an isolated pore, a part without an imposed pressure) and check
+// that the run stops on the singular pressure matrix. Empty in every run of the densus binary.
+extern std::function<void(PoreNetwork&)> network_fault_hook;
 
 // Current position of every mesh vertex, following each particle from its build position by the minimum
 // image of its displacement (positions may be wrapped or not); plate vertices keep their build value.

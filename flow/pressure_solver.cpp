@@ -10,11 +10,16 @@
 namespace densus {
 namespace {
 using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
-// Exposes the column at which CHOLMOD stopped (its factor's `minor`).
+// Exposes the unknown at which CHOLMOD stopped: its factor's `minor` is a column of the permuted matrix,
+// mapped back through the fill-reducing permutation.
 class Cholmod : public Eigen::CholmodDecomposition<SpMat, Eigen::Lower> {
  public:
   Cholmod() { cholmod().print = 0; }  // failures are reported by us, not printed by CHOLMOD
-  int64_t minor() const { return m_cholmodFactor ? int64_t(m_cholmodFactor->minor) : -1; }
+  int64_t minor() const {
+    const cholmod_factor* L = m_cholmodFactor;
+    if (!L || L->minor >= L->n) return -1;
+    return L->Perm ? int64_t(static_cast<const int*>(L->Perm)[L->minor]) : int64_t(L->minor);
+  }
   const char* kind() const {
     if (!m_cholmodFactor) return "none";
     return m_cholmodFactor->is_super ? "supernodal LLt"
