@@ -100,10 +100,10 @@ void use_build(const Settings& set, World& w) {
                    "trusted. A part of the network has no imposed pressure or its throats are closed: check "
                    "fluid.top / fluid.bottom, or raise fluid.conductance_floor");
   if (s.failed_row >= 0) {
-    ++f.shifted_factorisations;
-    if (f.first_shift_step < 0) f.first_shift_step = w.step;
-    f.worst_shift = std::max(f.worst_shift, s.relative_shift);
-    if (f.shifted_factorisations <= 3)
+    ++f.fallback_factorisations;
+    if (f.first_fallback_step < 0) f.first_fallback_step = w.step;
+    f.worst_relative_shift = std::max(f.worst_relative_shift, s.relative_shift);
+    if (f.fallback_factorisations <= 3)
       std::fprintf(stderr,
                    "densus: warning: %s was not positive definite (first failure at unknown %lld); accepted as %s "
                    "with a relative diagonal shift of %.3g; every solve on it is checked\n",

@@ -101,6 +101,7 @@ std::map<std::string, double> Simulation::timings() const {
     t["flow_factorisation"] = f.seconds_factorisation;
     t["flow_solve"] = f.seconds_solve;
     t["flow_forces"] = f.seconds_forces;
+    t["flow_wait"] = f.seconds_wait;  // waiting for a lagged build at its adoption step
   }
   return t;
 }
@@ -261,6 +262,9 @@ void Simulation::write_summary(const std::string& status, const std::string& err
   in.pairs = w_.pairs.size();
   in.flow_builds = w_.fluid.builds;
   in.flow_builds_from_strain = w_.fluid.builds_from_strain;
+  in.flow_fallbacks = w_.fluid.fallback_factorisations;
+  in.flow_worst_shift = w_.fluid.worst_relative_shift;
+  in.flow_first_fallback_step = w_.fluid.first_fallback_step;
   in.health = &w_.health;
   write_summary_json(opt_.out_dir + "/summary.json", in);
 }

@@ -199,9 +199,9 @@ struct Fluid {
   int64_t next_step = -1;
   // Factorisations accepted only with a diagonal shift (flow/pressure_solver.hpp): how many, the largest
   // shift relative to the matrix's largest diagonal, and the shear step of the first.
-  int64_t shifted_factorisations = 0;
-  double worst_shift = 0;
-  int64_t first_shift_step = -1;
+  int64_t fallback_factorisations = 0;
+  double worst_relative_shift = 0;
+  int64_t first_fallback_step = -1;
   int64_t builds = 0;                    // network builds in the shear phase
   double builds_from_strain = 0;         // strain at which `builds` started counting (a restart counts anew)
   // Explicit-coupling stiffness of the last build: max over free spheres of dt |u|^2 / (m sum K) summed over

@@ -24,9 +24,16 @@ import numpy as np
 from yade import O, Vector3, utils
 from yade.wrapper import *
 
-run_h5, steps, dt = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
-lub = len(sys.argv) > 4 and sys.argv[4] == "lub"
-eta = float(sys.argv[5]) if lub else 0.0
+# Trailing key=value options: remesh=N remeshes every N steps in the timed ones too (YADE's default
+# meshUpdateInterval is 1000; densus remeshes every 40-70 steps in this transient), multithread=1 remeshes
+# in YADE's background thread (FlowEngine.multithread).
+opts = dict(a.split("=", 1) for a in sys.argv[1:] if "=" in a)
+args = [a for a in sys.argv[1:] if "=" not in a]
+run_h5, steps, dt = args[0], int(args[1]), float(args[2])
+lub = len(args) > 3 and args[3] == "lub"
+eta = float(args[4]) if lub else 0.0
+remesh = int(opts.get("remesh", -1))
+multithread = opts.get("multithread", "0") == "1"
 shrink = 0.98 if lub else 1.0
 factor = 1.5 if lub else 1.0
 with h5py.File(run_h5, "r") as f:
@@ -51,7 +58,7 @@ for p, r in zip(pos, rad):
     b.state.vel = Vector3(3.0 * ((p[1] - y0) / H - 0.5) + dv[0], dv[1], dv[2])
     O.bodies.append(b)
 flow = FlowEngine(dead=False, useSolver=3, permeabilityFactor=100, viscosity=0.1, meshUpdateInterval=-1,
-                  defTolerance=-1, multithread=False, boundaryUseMaxMin=[0, 0, 0, 0, 0, 0], wallIds=list(wall_ids),
+                  defTolerance=-1, multithread=multithread, boundaryUseMaxMin=[0, 0, 0, 0, 0, 0], wallIds=list(wall_ids),
                   bndCondIsPressure=[0, 0, 0, 1, 0, 0], bndCondValue=[0, 0, 0, 0, 0, 0])
 if lub:
     phys = Ip2_FrictMat_FrictMat_LubricationPhys(eta=eta, eps=0.035)
@@ -77,10 +84,12 @@ O.run(10, True)
 flow.updateTriangulation = True
 t0 = time.perf_counter()
 O.run(1, True)
-remesh = time.perf_counter() - t0
+remesh_step = time.perf_counter() - t0
 O.run(2, True)
+flow.meshUpdateInterval = remesh
 t0, c0 = time.perf_counter(), time.process_time()
 O.run(steps, True)
+flow.meshUpdateInterval = -1
 with_flow, with_flow_cpu = time.perf_counter() - t0, time.process_time() - c0
 pressure_at_centre = flow.getPorePressure(Vector3(0.5 * Lx, y0 + 0.5 * H, 0.5 * Lz))
 flow.dead = True
@@ -91,9 +100,9 @@ without, without_cpu = time.perf_counter() - t0, time.process_time() - c0
 n = len(pos)
 model = "full model (lubrication)" if lub else "contacts"
 print("yade interactions: %d (real %d)" % (len(O.interactions), sum(1 for i in O.interactions if i.isReal)))
-print("yade FlowEngine [%s]: N=%d steps=%d threads=%d first step %.3f s, forced remesh step %.3f s, step with flow "
+print("yade FlowEngine [%s, remesh %d, multithread %d]: N=%d steps=%d threads=%d first step %.3f s, forced remesh step %.3f s, step with flow "
       "%.3f ms, without %.3f ms, flow part %.3f ms per step, pressure at the centre %.3g Pa"
-      % (model, n, steps, O.numThreads, first, remesh, 1e3 * with_flow / steps, 1e3 * without / steps,
+      % (model, remesh, multithread, n, steps, O.numThreads, first, remesh_step, 1e3 * with_flow / steps, 1e3 * without / steps,
          1e3 * (with_flow - without) / steps, pressure_at_centre))
 # Process CPU time (all threads; -j 1): on a shared machine the wall time counts the other jobs too.
 print("yade FlowEngine CPU [%s]: step with flow %.3f ms, without %.3f ms, flow part %.3f ms per step"

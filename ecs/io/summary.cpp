@@ -164,6 +164,20 @@ void write_summary_json(const std::string& path, const SummaryInput& in) {
         }
     j["flow_balance_max"] = worst;
     j["flow_balance_violations"] = broken;
+    // Whether the coupled state has relaxed over the window: the mean pore pressure against the normal
+    // stress the plates carry (the suction of the start-up transient drains on the cell's consolidation
+    // time; docs/pore_flow.md section 6). Relaxed: |p| / T_y within 0.02, or within twice its error.
+    std::vector<double> ratio;
+    if (have && o.values.count("pore_pressure"))
+      for (std::size_t r = 0; r < o["T_y"].size(); ++r)
+        ratio.push_back(o["T_y"][r] != 0 ? o["pore_pressure"][r] / o["T_y"][r] : 0.0);
+    const BlockMean pt = have ? block_average(o["strain"], ratio, s.average_from, s.blocks) : BlockMean{NAN, NAN, 0};
+    j["pore_pressure_over_T_y"] = mean(pt);
+    j["pore_pressure_over_T_y_err"] = pt.samples ? pt.err : NAN;
+    j["fluid_relaxed"] = pt.samples ? nlohmann::json(std::abs(pt.mean) <= std::max(0.02, 2 * pt.err)) : nlohmann::json();
+    j["flow_fallback_factorisations"] = in.flow_fallbacks;
+    j["flow_worst_relative_shift"] = in.flow_worst_shift;
+    j["flow_first_fallback_step"] = in.flow_first_fallback_step;
   }
   // The end-of-run breakdown (LAMMPS-style): seconds, calls, us per call and share of the shear wall
   // time per system; rebuilds per 1000 shear steps; pairs per particle.

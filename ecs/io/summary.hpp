@@ -32,6 +32,8 @@ struct SummaryInput {
   int threads = 1;
   int64_t neighbour_builds = 0, triangulation_builds = 0, prepare_steps = 0, flow_builds = 0;
   double flow_builds_from_strain = 0;
+  int64_t flow_fallbacks = 0, flow_first_fallback_step = -1;  // factorisations accepted by a fallback (LDLt, shift)
+  double flow_worst_shift = 0;
   std::size_t pairs = 0;              // pairs in the table at the end (pairs per particle)
   std::map<std::string, long> calls = {};  // per system (the LAMMPS-style breakdown with timings)
   StopInfo stop = {};
