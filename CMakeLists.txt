@@ -203,6 +203,12 @@ if(DENSUS_TESTS)
   else()
     message(WARNING "libxdmf-dev not found: the xdmf_roundtrip test is not built (tools/setup installs it)")
   endif()
+  # run.xdmf opened by ParaView's XDMF 2 and XDMF 3 readers (pvpython; Debian paraview, python3-paraview). The test
+  # fails when pvpython is missing: tools/setup installs it.
+  add_test(NAME xdmf_paraview
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/xdmf/test_paraview.py $<TARGET_FILE:densus>
+                   ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(xdmf_paraview PROPERTIES TIMEOUT 300)
 endif()
 
 if(DENSUS_BENCH)

@@ -2,19 +2,32 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <numeric>
 #include <sstream>
 #include <vector>
 
-// XDMF 3 model and format: https://www.xdmf.org/index.php/XDMF_Model_and_Format (HyperSlab: a 3 x rank
-// DataItem of start, stride and count rows, then the data it selects from; Function: $0, $1... are the
-// child DataItems, JOIN concatenates).
+#include "ecs/io/h5.hpp"
+
+// XDMF model and format: https://www.xdmf.org/index.php/XDMF_Model_and_Format.
+//
+// Every DataItem written here is a whole HDF5 dataset whose Dimensions are that dataset's: no HyperSlab, no
+// Function. ParaView 5.11 has two XDMF readers and they agree on nothing else: the XDMF 2 reader
+// (XDMFReader) needs a HyperSlab's outer Dimensions to be the selection's and crashes on a mismatch, and the
+// XDMF 3 readers (Xdmf3ReaderS/T) ask an array for its number type before reading it, which a HyperSlab or a
+// Function item does not have until it is read: "Skipping unrecognized array type [None]", no points and no
+// point arrays. A frame of an H5MD value dataset (frames, N, ...) is therefore given to both as a dataset of
+// its own: a virtual dataset (HDF5 1.10) in the index file beside the XDMF, which maps that frame of run.h5
+// and copies nothing. The index also holds the connectivity (0 1 2 ..., also virtual, over one shared
+// array) and, for /pairs frames without `segment`, the end points of the pair lines (x_i, x_i + branch),
+// the one derived array, since neither reader can add two arrays.
 namespace densus {
 namespace {
 
-// Minimal RAII over the HDF5 ids used here (self-contained: no dependency on the rest of ecs).
+// Minimal RAII over the HDF5 ids used here.
 struct Id {
   hid_t id;
   herr_t (*close)(hid_t);
@@ -92,124 +105,172 @@ std::string join(const std::vector<hsize_t>& v) {
   return s;
 }
 
-class Writer {
- public:
-  Writer(const H5File& f, std::string h5_ref) : f_(f), ref_(std::move(h5_ref)) {}
+const std::string kInt64 = "NumberType=\"Int\" Precision=\"8\"";
+const std::string kFloat64 = "NumberType=\"Float\" Precision=\"8\"";
 
-  // The whole dataset p.
-  std::string whole(const std::string& p) const {
-    return "<DataItem Dimensions=\"" + join(f_.dims(p)) + "\" " + f_.number_type(p) + " Format=\"HDF\">" + ref_ + ":" +
-           p + "</DataItem>";
-  }
-  // Frame `frame` of an H5MD value dataset (frames, ...). The dataset is declared as the flat array it is
-  // in the file (row-major) and the frame is a 1-D hyperslab of it: libXdmf 3 (ParaView's Xdmf3 readers)
-  // reads a multi-dimensional HyperSlab with the first index fastest (measured: frame 0 of id (5 x 200)
-  // came back as 0 5 10 ...), a 1-D one correctly.
-  std::string frame(const std::string& p, hsize_t frame) const {
-    const auto d = f_.dims(p);
-    hsize_t size = 1;
-    for (std::size_t k = 1; k < d.size(); ++k) size *= d[k];
-    const std::vector<hsize_t> out(d.begin() + 1, d.end());
-    return "<DataItem ItemType=\"HyperSlab\" Dimensions=\"" + join(out) + "\">" +
-           "<DataItem Dimensions=\"3 1\" Format=\"XML\">" + std::to_string(frame * size) + " 1 " +
-           std::to_string(size) + "</DataItem>" + "<DataItem Dimensions=\"" + std::to_string(d[0] * size) + "\" " +
-           f_.number_type(p) + " Format=\"HDF\">" + ref_ + ":" + p + "</DataItem></DataItem>";
-  }
-
- private:
-  const H5File& f_;
-  std::string ref_;
-};
+// A whole dataset `path` of `file` (as the XDMF names it), with its dimensions and number type.
+std::string item(const std::string& file, const std::string& path, const std::vector<hsize_t>& dims,
+                 const std::string& type) {
+  return "<DataItem Dimensions=\"" + join(dims) + "\" " + type + " Format=\"HDF\">" + file + ":" + path +
+         "</DataItem>";
+}
 
 std::string attribute(const std::string& name, const std::string& type, const char* center, const std::string& item) {
   return "<Attribute Name=\"" + name + "\" AttributeType=\"" + type + "\" Center=\"" + center + "\">" + item +
          "</Attribute>\n";
 }
 
-// 0 1 2 ... n-1 as inline XML (the connectivity of n points taken in order).
-std::string iota(hsize_t n, hsize_t rows, hsize_t cols) {
-  std::string s = "<DataItem Dimensions=\"" + std::to_string(rows) + " " + std::to_string(cols) +
-                  "\" NumberType=\"Int\" Precision=\"8\" Format=\"XML\">";
-  for (hsize_t k = 0; k < n; ++k) s += (k ? " " : "") + std::to_string(k);
-  return s + "</DataItem>";
-}
+// The index file: virtual views of run.h5 and the little the XDMF needs besides.
+class Index {
+ public:
+  Index(const H5File& run, std::string path, std::string run_ref, hsize_t iota_length)
+      : run_(run), path_(std::move(path)), name_(std::filesystem::path(path_).filename().string()),
+        run_ref_(std::move(run_ref)), file_(path_) {
+    std::vector<int64_t> iota(iota_length);
+    std::iota(iota.begin(), iota.end(), int64_t(0));
+    h5::write(file_.id(), "iota", {iota_length}, iota.data(), true);
+    iota_length_ = iota_length;
+  }
+  const std::string& name() const { return name_; }
+  void commit() { file_.commit(); }
 
-void particles(std::ostream& o, const H5File& f, const Writer& w, XdmfStats& st) {
+  // `at`: a view of frame `frame` of the run's dataset `source` (frames, ...), shaped as one frame.
+  void frame(const std::string& at, const std::string& source, hsize_t frame) {
+    const auto d = run_.dims(source);
+    std::vector<hsize_t> start(d.size(), 0), count = d;
+    start[0] = frame;
+    count[0] = 1;
+    Id type{source_type(source), H5Tclose};
+    view(at, std::vector<hsize_t>(d.begin() + 1, d.end()), type.id, run_ref_, source, d, start, count);
+  }
+  // `at`: 0 1 2 ... shaped `dims` (a view of the shared iota).
+  void connectivity(const std::string& at, const std::vector<hsize_t>& dims) {
+    const hsize_t n = std::accumulate(dims.begin(), dims.end(), hsize_t(1), std::multiplies<>());
+    view(at, dims, H5T_STD_I64LE, ".", "/iota", {iota_length_}, {0}, {n});
+  }
+  void write(const std::string& at, const std::vector<hsize_t>& dims, const std::vector<double>& v) {
+    parent(at);
+    h5::write(file_.id(), at, dims, v.data(), true);
+  }
+
+ private:
+  hid_t source_type(const std::string& source) const {
+    Id d{H5Dopen2(run_.id, source.c_str(), H5P_DEFAULT), H5Dclose};
+    if (d.id < 0) throw XdmfError(run_.path + ": cannot open dataset " + source);
+    return H5Dget_type(d.id);
+  }
+  void parent(const std::string& at) {
+    const std::string dir = std::filesystem::path(at).parent_path().generic_string();
+    if (!dir.empty() && dir != "/") h5::group(file_.id(), dir);
+  }
+  // A virtual dataset `at` (dims, type) mapping the selection start/count of `source` (extent `extent`) in
+  // `source_file` (relative to the index, or "." for the index itself).
+  void view(const std::string& at, const std::vector<hsize_t>& dims, hid_t type, const std::string& source_file,
+            const std::string& source, const std::vector<hsize_t>& extent, const std::vector<hsize_t>& start,
+            const std::vector<hsize_t>& count) {
+    parent(at);
+    Id vspace{H5Screate_simple(int(dims.size()), dims.data(), nullptr), H5Sclose};
+    Id sspace{H5Screate_simple(int(extent.size()), extent.data(), nullptr), H5Sclose};
+    Id dcpl{H5Pcreate(H5P_DATASET_CREATE), H5Pclose};
+    if (vspace.id < 0 || sspace.id < 0 || dcpl.id < 0 ||
+        H5Sselect_hyperslab(sspace.id, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr) < 0 ||
+        H5Pset_virtual(dcpl.id, vspace.id, source_file.c_str(), source.c_str(), sspace.id) < 0)
+      throw XdmfError(path_ + ": cannot map " + source + " into " + at);
+    Id d{H5Dcreate2(file_.id(), at.c_str(), type, vspace.id, H5P_DEFAULT, dcpl.id, H5P_DEFAULT), H5Dclose};
+    if (d.id < 0) throw XdmfError(path_ + ": cannot create " + at);
+  }
+
+  const H5File& run_;
+  std::string path_, name_, run_ref_;
+  h5::AtomicFile file_;
+  hsize_t iota_length_ = 0;
+};
+
+struct PairFrame {
+  std::string name;
+  hsize_t rows;
+  bool segment;  // run.h5 has the line ends; else position_i and branch
+};
+
+void particles(std::ostream& o, const H5File& f, Index& idx, XdmfStats& st) {
   const std::string g = "/particles/grains/";
   if (!f.has(g + "position/value")) return;
   const auto d = f.dims(g + "position/value");
   const hsize_t frames = d[0], n = d[1];
   const auto time = f.read<double>(g + "position/time", H5T_NATIVE_DOUBLE);
-  // Polyvertex cells need a connectivity: the id of frame k is one when the ids are a permutation of
-  // 0..N-1 (each sphere one vertex cell, no extra data); otherwise the points in order, inline.
-  bool ids_permute = f.has(g + "id/value");
-  if (ids_permute) {
-    const auto ids = f.read<int64_t>(g + "id/value", H5T_NATIVE_INT64);
-    std::vector<char> seen(n);
-    for (hsize_t k = 0; k < ids.size() && ids_permute; ++k) {
-      if (k % n == 0) std::fill(seen.begin(), seen.end(), 0);
-      const int64_t v = ids[k];
-      ids_permute = v >= 0 && hsize_t(v) < n && !seen[v];
-      if (ids_permute) seen[v] = 1;
-    }
-  }
-  const std::string inline_conn = ids_permute ? "" : iota(n, n, 1);
+  const std::string& x = idx.name();
+  idx.connectivity("/particles/vertices", {n});
+  const std::string topology = item(x, "/particles/vertices", {n}, kInt64);
   o << "<Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (hsize_t k = 0; k < frames; ++k) {
+    char frame[24];
+    std::snprintf(frame, sizeof frame, "%06llu", static_cast<unsigned long long>(k));
+    const std::string at = std::string("/particles/") + frame + "/";
+    auto view = [&](const std::string& element) {
+      const std::string src = g + element + "/value";
+      idx.frame(at + element, src, k);
+      const auto sd = f.dims(src);
+      return item(x, at + element, std::vector<hsize_t>(sd.begin() + 1, sd.end()), f.number_type(src));
+    };
     o << "<Grid Name=\"particles_" << k << "\" GridType=\"Uniform\">\n<Time Value=\"" << time.at(k) << "\"/>\n";
-    o << "<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\" NodesPerElement=\"1\">"
-      << (ids_permute ? w.frame(g + "id/value", k) : inline_conn) << "</Topology>\n";
-    o << "<Geometry GeometryType=\"XYZ\">" << w.frame(g + "position/value", k) << "</Geometry>\n";
+    o << "<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" << n << "\" NodesPerElement=\"1\">" << topology
+      << "</Topology>\n";
+    o << "<Geometry GeometryType=\"XYZ\">" << view("position") << "</Geometry>\n";
     for (const char* v : {"velocity", "angular_velocity", "force"})
-      if (f.has(g + v + "/value")) o << attribute(v, "Vector", "Node", w.frame(g + v + "/value", k));
+      if (f.has(g + v + "/value")) o << attribute(v, "Vector", "Node", view(v));
     for (const char* s : {"radius", "id", "body"})
-      if (f.has(g + s + "/value")) o << attribute(s, "Scalar", "Node", w.frame(g + s + "/value", k));
+      if (f.has(g + s + "/value")) o << attribute(s, "Scalar", "Node", view(s));
     o << "</Grid>\n";
   }
   o << "</Grid>\n";
   st.particle_frames = int(frames);
 }
 
-void pairs(std::ostream& o, const H5File& f, const Writer& w, XdmfStats& st) {
-  if (!f.has("/pairs")) return;
-  std::ostringstream body;
-  body.precision(17);
-  for (const std::string& name : f.children("/pairs")) {
-    const std::string p = "/pairs/" + name + "/";
-    const bool seg = f.has(p + "segment"), pos = f.has(p + "position_i");
-    if (!seg && !pos) {
-      ++st.pair_frames_skipped;
-      continue;
-    }
-    const hsize_t m = f.dims(p + "gap")[0];
-    body << "<Grid Name=\"pairs_" << name << "\" GridType=\"Uniform\">\n<Time Value=\""
-         << f.attr_double("/pairs/" + name, "time") << "\"/>\n";
-    body << "<Topology TopologyType=\"Polyline\" NumberOfElements=\"" << m << "\" NodesPerElement=\"2\">";
-    if (seg) {
-      // points 2k, 2k+1 are the ends of pair k
-      body << iota(2 * m, m, 2) << "</Topology>\n<Geometry GeometryType=\"XYZ\">" << w.whole(p + "segment");
+void pairs(std::ostream& o, const H5File& f, const std::string& ref, Index& idx, const std::vector<PairFrame>& frames,
+           XdmfStats& st) {
+  if (frames.empty()) return;
+  const std::string& x = idx.name();
+  o << "<Grid Name=\"pairs\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const PairFrame& fr : frames) {
+    const std::string p = "/pairs/" + fr.name + "/";
+    const hsize_t m = fr.rows;
+    o << "<Grid Name=\"pairs_" << fr.name << "\" GridType=\"Uniform\">\n<Time Value=\""
+      << f.attr_double("/pairs/" + fr.name, "time") << "\"/>\n";
+    // points 2k, 2k+1 are the ends of row k: x_i and x_i + branch
+    idx.connectivity(p + "lines", {m, 2});
+    o << "<Topology TopologyType=\"Polyline\" NumberOfElements=\"" << m << "\" NodesPerElement=\"2\">"
+      << item(x, p + "lines", {m, 2}, kInt64) << "</Topology>\n<Geometry GeometryType=\"XYZ\">";
+    if (fr.segment) {
+      o << item(ref, p + "segment", f.dims(p + "segment"), f.number_type(p + "segment"));
     } else {
-      // points k and m + k: x_i, then x_i + branch, joined into one (2m x 3) array
-      body << "<DataItem Dimensions=\"" << m << " 2\" NumberType=\"Int\" Precision=\"8\" Format=\"XML\">";
-      for (hsize_t k = 0; k < m; ++k) body << (k ? " " : "") << k << " " << m + k;
-      body << "</DataItem></Topology>\n<Geometry GeometryType=\"XYZ\">"
-           << "<DataItem ItemType=\"Function\" Function=\"JOIN($0, $0 + $1)\" Dimensions=\"" << 2 * m << " 3\">"
-           << w.whole(p + "position_i") << w.whole(p + "branch") << "</DataItem>";
+      const auto xi = f.read<double>(p + "position_i", H5T_NATIVE_DOUBLE);
+      const auto b = f.read<double>(p + "branch", H5T_NATIVE_DOUBLE);
+      if (xi.size() != 3 * m || b.size() != 3 * m)
+        throw XdmfError(f.path + ": " + p + "position_i and branch must be " + std::to_string(m) + " x 3");
+      std::vector<double> seg(6 * m);
+      for (hsize_t r = 0; r < m; ++r)
+        for (int c = 0; c < 3; ++c) {
+          seg[6 * r + c] = xi[3 * r + c];
+          seg[6 * r + 3 + c] = xi[3 * r + c] + b[3 * r + c];
+        }
+      idx.write(p + "segment", {2 * m, 3}, seg);
+      o << item(x, p + "segment", {2 * m, 3}, kFloat64);
     }
-    body << "</Geometry>\n";
+    o << "</Geometry>\n";
     for (const char* v :
          {"normal", "branch", "v_t", "v_t_lub", "f_contact", "f_lub_normal", "f_lub_shear", "torque_i", "torque_j"})
-      if (f.has(p + v)) body << attribute(v, "Vector", "Cell", w.whole(p + v));
-    for (const char* s : {"gap", "v_n", "v_n_lub", "lub_power", "contact", "id_i", "id_j", "body"})
-      if (f.has(p + s)) body << attribute(s, "Scalar", "Cell", w.whole(p + s));
-    body << "</Grid>\n";
+      if (f.has(p + v)) o << attribute(v, "Vector", "Cell", item(ref, p + v, f.dims(p + v), f.number_type(p + v)));
+    for (const char* s : {"gap", "v_n", "v_n_lub", "lub_power", "slip_work", "contact", "id_i", "id_j", "body"})
+      if (f.has(p + s)) o << attribute(s, "Scalar", "Cell", item(ref, p + s, f.dims(p + s), f.number_type(p + s)));
+    o << "</Grid>\n";
     ++st.pair_frames;
   }
-  if (st.pair_frames == 0) return;
-  o << "<Grid Name=\"pairs\" GridType=\"Collection\" CollectionType=\"Temporal\">\n" << body.str() << "</Grid>\n";
+  o << "</Grid>\n";
 }
 
 }  // namespace
+
+std::string xdmf_index_path(const std::string& xdmf_path) { return xdmf_path + ".h5"; }
 
 XdmfStats write_xdmf(const std::string& h5_path, const std::string& xdmf_path) {
   namespace fs = std::filesystem;
@@ -227,16 +288,34 @@ XdmfStats write_xdmf(const std::string& h5_path, const std::string& xdmf_path) {
   Id file{f.id, H5Fclose};
   const fs::path base = fs::absolute(xdmf_path).parent_path();
   const std::string ref = fs::relative(fs::absolute(h5_path), base).generic_string();
-  Writer w(f, ref);
   XdmfStats st;
+
+  // What there is to describe, and the longest connectivity it needs.
+  const std::string g = "/particles/grains/";
+  hsize_t longest = f.has(g + "position/value") ? f.dims(g + "position/value").at(1) : 0;
+  std::vector<PairFrame> pair_frames;
+  if (f.has("/pairs"))
+    for (const std::string& name : f.children("/pairs")) {
+      const std::string p = "/pairs/" + name + "/";
+      const bool seg = f.has(p + "segment"), pos = f.has(p + "position_i") && f.has(p + "branch");
+      if ((!seg && !pos) || !f.has(p + "gap")) {
+        ++st.pair_frames_skipped;
+        continue;
+      }
+      pair_frames.push_back({name, f.dims(p + "gap").at(0), seg});
+      longest = std::max(longest, 2 * pair_frames.back().rows);
+    }
+  if (!f.has(g + "position/value") && pair_frames.empty())
+    throw XdmfError(h5_path + ": no /particles/grains/position frames and no /pairs frame with geometry");
+
+  Index idx(f, xdmf_index_path(xdmf_path), ref, longest);
   std::ostringstream o;
   o.precision(17);
   o << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n<Domain>\n";
-  particles(o, f, w, st);
-  pairs(o, f, w, st);
+  particles(o, f, idx, st);
+  pairs(o, f, ref, idx, pair_frames, st);
   o << "</Domain>\n</Xdmf>\n";
-  if (st.particle_frames == 0 && st.pair_frames == 0)
-    throw XdmfError(h5_path + ": no /particles/grains/position frames and no /pairs frame with geometry");
+  idx.commit();
   const std::string tmp = xdmf_path + ".tmp";
   {
     std::ofstream out(tmp);

@@ -70,6 +70,7 @@ class Roundtrip(unittest.TestCase):
     def test_run_writes_its_xdmf(self):
         xdmf = os.path.join(self.run_dir, "run.xdmf")
         self.assertTrue(os.path.exists(xdmf))
+        self.assertTrue(os.path.exists(xdmf + ".h5"))  # its index: the frames' views, connectivity, line ends
         collections = [x["collection"] for x in dump(xdmf)]
         self.assertEqual(collections.count("particles"), 5)
         self.assertEqual(collections.count("pairs"), 4)
@@ -137,6 +138,7 @@ class Roundtrip(unittest.TestCase):
         self.assertEqual(r.returncode, 1)
         self.assertIn(bad, r.stderr)
         self.assertFalse(os.path.exists(os.path.join(WORK, "not.xdmf")))
+        self.assertFalse(os.path.exists(os.path.join(WORK, "not.xdmf.h5")))
 
 
 if __name__ == "__main__":
