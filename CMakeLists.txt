@@ -209,6 +209,11 @@ if(DENSUS_TESTS)
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/xdmf/test_paraview.py $<TARGET_FILE:densus>
                    ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(xdmf_paraview PROPERTIES TIMEOUT 300)
+  # tools/view: the offscreen picture of a small run (pvpython under xvfb-run), checked by its colours.
+  add_test(NAME view_png
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/xdmf/test_view.py $<TARGET_FILE:densus>
+                   ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(view_png PROPERTIES TIMEOUT 300)
 endif()
 
 if(DENSUS_BENCH)
