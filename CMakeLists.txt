@@ -145,6 +145,7 @@ if(DENSUS_TESTS)
     tests/test_scene_bad.cpp
     tests/test_guards.cpp
     tests/test_restart_cli.cpp
+    tests/test_run_cli.cpp
     tests/test_pfv_coupling.cpp
     tests/test_steady_state.cpp
     tests/test_fluid_viscous.cpp

@@ -140,6 +140,12 @@ void Simulation::run() {
       for (RunHealth& h = w_.health; h.said < h.warnings.size(); ++h.said)
         progress.say("warning: " + h.warnings[h.said].message);
     };
+    // A run replaced here (densus run --overwrite) leaves no summary or XDMF of its own beside the new run.h5.
+    // (Not removable: the run.h5 created next fails on the same cause and names it.)
+    for (const char* stale : {"summary.json", "run.xdmf", "run.xdmf.h5"}) {
+      std::error_code ec;
+      std::filesystem::remove(std::filesystem::path(opt_.out_dir) / stale, ec);
+    }
     out_ = std::make_unique<RunFile>(opt_.out_dir + "/run.h5", scene_.to_toml(), set_.scene_name);
     const Observables& o = w_.obs;
     for (std::size_t r = 0; r < o.step.size(); ++r)

@@ -1,6 +1,7 @@
 // densus: run or check a scene (design.md, "Command line"). CLI11 parses the command line.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,41 @@ Scene resolve_scene(const std::string& path, const RunOptions& opt, const std::v
   }
   for (const auto& s : sets) scene.set(s);
   return scene;
+}
+
+// A directory holds a run when it has run.h5 or summary.json. `densus run` never replaces one unasked: a
+// finished run is a result, and a restart continued into the directory it came from would truncate the
+// frames of its first leg (the new run.h5 carries the observables of both legs, but only its own frames).
+void refuse_to_replace(const RunOptions& opt, bool overwrite) {
+  namespace fs = std::filesystem;
+  const fs::path out(opt.out_dir);
+  std::string found;
+  for (const char* name : {"run.h5", "summary.json"})
+    if (fs::exists(out / name)) found += std::string(found.empty() ? "" : ", ") + name;
+  if (found.empty() || overwrite) return;
+  std::error_code ec;
+  bool same = false;  // --restart names this directory, or its run.h5 or restart.h5
+  if (!opt.restart.empty()) {
+    fs::path source(opt.restart);
+    if (!fs::is_directory(source)) source = source.has_parent_path() ? source.parent_path() : fs::path(".");
+    same = fs::equivalent(source, out, ec);
+  }
+  std::string alt = out.lexically_normal().string();
+  while (alt.size() > 1 && alt.back() == '/') alt.pop_back();
+  if (const auto name = fs::path(alt).filename(); name.empty() || name == "." || name == "..")
+    alt = fs::weakly_canonical(fs::absolute(out), ec).string();  // "." -> its name, so that "-2" is a sibling
+  for (int k = 2;; ++k)
+    if (!fs::exists(alt + "-" + std::to_string(k))) {
+      alt += "-" + std::to_string(k);
+      break;
+    }
+  if (same)
+    throw SceneError(opt.out_dir + " holds the run that --restart continues (" + found +
+                     "): writing the new leg there would replace the first leg's frames. Continue into another "
+                     "directory (--out " + alt + ": its run.h5 and summary.json cover both legs' observables), or "
+                     "give --overwrite to replace the first leg");
+  throw SceneError(opt.out_dir + " already holds a run (" + found + "): not overwriting it. Choose another "
+                   "directory (e.g. --out " + alt + "), or give --overwrite to replace it");
 }
 
 int check(const Scene& scene, const RunOptions& opt) {
@@ -67,6 +103,8 @@ int main(int argc, char** argv) {
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   run->add_option("--restart", opt.restart, "continue from the /restart state of a run.h5");
   run->add_flag("--quiet", opt.quiet, "no progress or timing table");
+  bool overwrite = false;
+  run->add_flag("--overwrite", overwrite, "replace the run already in --out (refused without it)");
 
   auto* chk = app.add_subcommand("check", "validate a scene and print what it derives (N, dt, schedule)");
   chk->add_option("scene", check_path, "scene file (TOML)");
@@ -90,6 +128,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (chk->parsed()) return check(resolve_scene(check_path, check_opt, check_sets), check_opt);
+    refuse_to_replace(opt, overwrite);
     const Scene scene = resolve_scene(scene_path, opt, sets);
     Simulation sim(scene, opt);
     sim.run();
