@@ -10,6 +10,9 @@
 #include <optional>
 #include <span>
 #include <ctime>
+#include <csignal>
+
+#include <unistd.h>
 
 #include "ecs/io/snapshot.hpp"
 #include "ecs/io/summary.hpp"
@@ -21,12 +24,63 @@
 
 namespace densus {
 namespace {
+// SIGINT/SIGTERM (RunOptions::catch_signals): the first asks the run to stop at the next step boundary; a
+// second one ends the process at once (default action), as an impatient user expects.
+volatile std::sig_atomic_t g_signal = 0;
+
+extern "C" void on_signal(int sig) {
+  if (g_signal) {
+    std::signal(sig, SIG_DFL);
+    std::raise(sig);
+    return;
+  }
+  g_signal = sig;
+  const char msg[] = "\ndensus: stopping after this step, saving the state (a second Ctrl-C quits at once)\n";
+  [[maybe_unused]] const auto n = ::write(2, msg, sizeof msg - 1);
+}
+
+// Installs the handlers for the life of a run and puts the previous ones back.
+class SignalGuard {
+ public:
+  explicit SignalGuard(bool on) : on_(on) {
+    if (!on_) return;
+    g_signal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);  // one handler at a time: a SIGTERM right after a SIGINT is the second signal
+    sigaddset(&sa.sa_mask, SIGINT);
+    sigaddset(&sa.sa_mask, SIGTERM);
+    sa.sa_flags = SA_RESTART;
+    sigaction(SIGINT, &sa, &old_int_);
+    sigaction(SIGTERM, &sa, &old_term_);
+  }
+  ~SignalGuard() {
+    if (!on_) return;
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+
+ private:
+  bool on_;
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
+struct Interrupted : RunError {
+  using RunError::RunError;
+};
+
 double process_cpu_seconds() {
   timespec t{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
   return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 }  // namespace
+
+bool restart_state_due(double since_last, double elapsed, double last_cost) {
+  return since_last >= std::max({0.5, 0.1 * elapsed, 20.0 * last_cost});
+}
+
+const char* signal_name(int sig) { return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal"; }
 
 Simulation::Simulation(Scene scene, RunOptions opt) : scene_(std::move(scene)), opt_(std::move(opt)) {
   set_ = derive_settings(scene_);
@@ -114,6 +168,9 @@ void Simulation::run() {
   std::filesystem::create_directories(opt_.out_dir);
   Progress progress(set_, opt_.quiet);
   double shear_wall = 0;
+  const SignalGuard signals(opt_.catch_signals);
+  interrupted_ = 0;
+  const auto run_t0 = clock::now();
   try {
     if (!opt_.restart.empty()) {
       RestartData restart = load_restart(opt_.restart, w_);
@@ -151,6 +208,22 @@ void Simulation::run() {
     for (std::size_t r = 0; r < o.step.size(); ++r)
       for (const auto& [n, v] : o.values) out_->observe(n, o.step[r], o.time[r], v[r]);
 
+    // Restart states between snapshots, so that a killed run loses at most about a tenth of its work: at an
+    // observation step (the guards have just checked the state) once the wall time since the last state
+    // reaches restart_state_due's bound. In the preparation too (its state continues exactly, like the shear's).
+    auto last_state = clock::now();
+    double state_cost = 0;
+    auto maybe_save_state = [&] {
+      if (w_.step % set_.observe_interval != 0) return;
+      const auto now = clock::now();
+      if (!restart_state_due(std::chrono::duration<double>(now - last_state).count(),
+                             std::chrono::duration<double>(now - run_t0).count(), state_cost))
+        return;
+      out_->save_state(w_);
+      last_state = clock::now();
+      state_cost = std::chrono::duration<double>(last_state - now).count();
+    };
+
     Context ctx{w_, set_, out_.get()};
     if (w_.phase == Phase::prepare) {
       if (set_.prepare) {
@@ -161,6 +234,8 @@ void Simulation::run() {
             [&] {
               progress.prepare_tick(w_);
               say_run_warnings();
+              if (g_signal) throw Interrupted("");
+              maybe_save_state();
             });
         progress.prepare_done(w_);
       }
@@ -179,10 +254,19 @@ void Simulation::run() {
     const double cpu0 = process_cpu_seconds();
     const int64_t step0 = w_.step;
     progress.shear_start(w_);
+    last_state = clock::now();  // the shear's first snapshot
     while (!done()) {
       sched_.run_once(ctx);  // observation, pair export and snapshots are systems too
       progress.shear_tick(w_);
       say_run_warnings();
+      if (g_signal) {
+        interrupted_ = g_signal;
+        break;
+      }
+      if (w_.step % set_.snapshot_interval == 0)
+        last_state = clock::now();  // the snapshot system wrote it
+      else
+        maybe_save_state();
     }
     progress.shear_done();
     if (stopping_rule(set_))
@@ -191,12 +275,16 @@ void Simulation::run() {
                        : "stopped at the strain cap " + std::to_string(set_.strain) + " before mu reached its target");
     shear_wall = std::chrono::duration<double>(clock::now() - t0).count();
     shear_cpu_ = process_cpu_seconds() - cpu0;
-    if (w_.step % set_.observe_interval != 0) record_observables(ctx);
+    // An interrupted run records no extra observation row: continued, its series is the uninterrupted one's.
+    if (!interrupted_ && w_.step % set_.observe_interval != 0) record_observables(ctx);
     if (w_.step % set_.snapshot_interval != 0) out_->snapshot(w_);
     out_->close();  // a write error (full disk) fails the run here, not silently
     shear_steps_ = w_.step - step0;
     write_run_xdmf(progress);
-    write_summary("ok", "", shear_wall);
+    if (interrupted_)
+      write_summary("interrupted", interruption(), shear_wall);
+    else
+      write_summary("ok", "", shear_wall);
     if (!opt_.quiet) {
       const double per1000 = shear_steps_ > 0 ? 1000.0 / double(shear_steps_) : 0.0;
       std::fprintf(stderr, "%sneighbour builds %ld (%.2f per 1000 steps)", sched_.table(shear_wall).c_str(),
@@ -206,6 +294,18 @@ void Simulation::run() {
                      double(w_.triangulation_builds) * per1000);
       std::fprintf(stderr, ", pairs per particle %.2f\n", double(w_.pairs.size()) / double(std::max<std::size_t>(1, w_.p.size())));
     }
+  } catch (const Interrupted&) {
+    // In the preparation: its state (phase prepare) is what a restart continues; there is no frame yet.
+    interrupted_ = g_signal;
+    try {
+      out_->save_state(w_);
+      out_->close();
+    } catch (const std::exception& f) {  // a full disk: said as a failure, with what stopped the run
+      const std::string error = interruption() + "; then " + f.what();
+      write_summary("failed", error, shear_wall);
+      throw RunError(error);
+    }
+    write_summary("interrupted", interruption(), shear_wall);
   } catch (const std::exception& e) {
     std::string error = e.what();
     if (out_) {
@@ -225,6 +325,13 @@ void Simulation::run() {
     if (error != e.what()) throw RunError(error);
     throw;
   }
+}
+
+std::string Simulation::interruption() const {
+  std::string s = std::string("interrupted by ") + signal_name(interrupted_) + " at " +
+                  (w_.phase == Phase::prepare ? "preparation " : "shear ") + "step " + std::to_string(w_.step);
+  if (w_.phase == Phase::shear) s += " (strain " + std::to_string(w_.strain) + ")";
+  return s;
 }
 
 // run.xdmf beside run.h5 (ParaView, VisIt): particle frames and pair lines. A failure here is reported

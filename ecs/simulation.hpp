@@ -21,7 +21,18 @@ struct RunOptions {
   int threads = 0;
   std::string restart;  // run.h5 to continue from
   bool quiet = false;
+  // SIGINT and SIGTERM stop the run at the next step boundary: the state is saved (restart.h5, with a particle
+  // frame in the shear), run.h5 closed, run.xdmf and summary.json ("status": "interrupted") written, and
+  // run() returns with interrupted() set. A second signal ends the process at once. (The CLI sets it.)
+  bool catch_signals = false;
 };
+
+// Whether the shear loop saves a restart state now: `since_last` wall seconds after the last one, `elapsed`
+// seconds into the run, the last state having taken `last_cost` seconds to write. Due once since_last reaches
+// a tenth of elapsed (a run killed at any moment loses at most about a tenth of its work), but not more often
+// than every half second nor than 20 times the write's own cost (writing costs at most 5 % of the run).
+bool restart_state_due(double since_last, double elapsed, double last_cost);
+const char* signal_name(int sig);  // "SIGINT", "SIGTERM"
 
 class Simulation {
  public:
@@ -42,6 +53,8 @@ class Simulation {
   Schedule& schedule() { return sched_; }
   const Schedule& schedule() const { return sched_; }
   std::map<std::string, double> timings() const;
+  int interrupted() const { return interrupted_; }  // the signal that stopped the last run(), or 0
+  std::string interruption() const;                 // "interrupted by SIGINT at shear step 1200 (strain 0.5)"
 
  private:
   bool done();
@@ -60,6 +73,7 @@ class Simulation {
   double shear_cpu_ = 0;          // process CPU seconds of the shear loop (all threads)
   std::size_t checked_rows_ = 0;  // observation rows the stopping rule has seen
   std::string stop_reason_;       // "target_mu_err", "strain" or "steps" once done
+  int interrupted_ = 0;           // SIGINT or SIGTERM, once the run stopped on one
 };
 
 }  // namespace densus

@@ -149,17 +149,18 @@ TEST(RestartCli, UnwritableOutputDirectoryIsRefusedAtOnce) {
   fs::remove_all(d);
 }
 
-// A full output directory: a 1 MB tmpfs (needs root and mount permission; skipped otherwise). A run that
+// A full output directory: a 1.5 MB tmpfs (needs root and mount permission; skipped otherwise). A run that
 // writes several MB must stop with an error naming run.h5 and the cause, not crash, and the run.h5 written
 // before the disk filled must open (the free space is checked before each snapshot: HDF5 has no journal).
 // (Before: exit status 0 after silently failed writes, then SIGSEGV in H5F__close_cb at exit, run.h5
-// unreadable, summary.json empty.) 1 MB: the first snapshot (frames + restart.h5) fits, the later ones do not.
+// unreadable, summary.json empty.) 1.5 MB: the preparation's restart state (0.27 MB) and the first snapshot (frames,
+// the observables' first chunks, about 0.5 MB, and restart.h5) fit, the later ones do not.
 TEST(RestartCli, FullOutputDirectoryIsAClearErrorAndKeepsWhatWasWritten) {
   const fs::path d = scratch("full");
   const fs::path mnt = d / "mnt";
   fs::create_directories(mnt);
-  if (mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=1m") != 0)
-    GTEST_SKIP() << "cannot mount a 1 MB tmpfs here (" << std::strerror(errno) << "): needs root";
+  if (mount("tmpfs", mnt.c_str(), "tmpfs", 0, "size=1536k") != 0)
+    GTEST_SKIP() << "cannot mount a 1.5 MB tmpfs here (" << std::strerror(errno) << "): needs root";
   std::ofstream(d / "scene.toml") << dry_scene;
   const fs::path out = mnt / "out";
   const Result r = shell(densus_cmd("run " + (d / "scene.toml").string() + " --out " + out.string() +

@@ -1,9 +1,16 @@
 // `densus run` as a user drives it, through the binary: a run already in --out is never replaced unasked
-// (a second run and a restart into the same directory are refused, --overwrite replaces), and the exit codes
-// and messages that say so.
+// (a second run and a restart into the same directory are refused, --overwrite replaces); Ctrl-C (a real
+// SIGINT to the child process) stops the run cleanly with everything saved, and the saved state continues
+// bit for bit; a second signal ends it at once.
 #include <gtest/gtest.h>
 #include <hdf5.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstring>
+#include <thread>
 
 #include <filesystem>
 #include <fstream>
@@ -12,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "ecs/simulation.hpp"
 #include "tests/cli.hpp"
 
 namespace fs = std::filesystem;
@@ -56,6 +64,88 @@ std::vector<int64_t> read_steps(const fs::path& file, const std::string& path) {
   H5Fclose(f);
   return out;
 }
+
+// Raw 8-byte words (doubles or int64) of a dataset, with its dims.
+template <class T>
+std::vector<T> read_all(const fs::path& file, const std::string& path, std::vector<hsize_t>* dims = nullptr) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  std::vector<T> out;
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) return out;
+  const hid_t d = H5Dopen2(f, path.c_str(), H5P_DEFAULT);
+  if (d >= 0) {
+    const hid_t s = H5Dget_space(d);
+    std::vector<hsize_t> ext(std::max(H5Sget_simple_extent_ndims(s), 0));
+    H5Sget_simple_extent_dims(s, ext.data(), nullptr);
+    out.resize(std::size_t(H5Sget_simple_extent_npoints(s)));
+    const hid_t type = std::is_same_v<T, double> ? H5T_NATIVE_DOUBLE : H5T_NATIVE_INT64;
+    if (!out.empty() && H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0) out.clear();
+    if (dims) *dims = ext;
+    H5Sclose(s);
+    H5Dclose(d);
+  }
+  H5Fclose(f);
+  return out;
+}
+
+int64_t restart_step(const fs::path& dir) {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  int64_t step = -1;
+  const hid_t f = H5Fopen((dir / "restart.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) return step;
+  const hid_t a = H5Aopen_by_name(f, "/restart", "step", H5P_DEFAULT, H5P_DEFAULT);
+  if (a >= 0) {
+    H5Aread(a, H5T_NATIVE_INT64, &step);
+    H5Aclose(a);
+  }
+  H5Fclose(f);
+  return step;
+}
+
+// `densus ARGS` as a child process whose stderr the test reads: started, then signalled once its stderr
+// shows `ready` (e.g. the end of the preparation), then waited for.
+struct Child {
+  pid_t pid = -1;
+  int err = -1;  // read end of the child's stderr
+  std::string output;
+
+  explicit Child(const std::vector<std::string>& args) {
+    int fd[2];
+    if (pipe(fd) != 0) return;
+    pid = fork();
+    if (pid == 0) {
+      dup2(fd[1], 2);
+      dup2(fd[1], 1);
+      close(fd[0]);
+      close(fd[1]);
+      std::vector<char*> argv{const_cast<char*>(DENSUS_BINARY)};
+      for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      execv(DENSUS_BINARY, argv.data());
+      _exit(127);
+    }
+    close(fd[1]);
+    err = fd[0];
+  }
+  // Reads stderr until it holds `text` (false at end of file).
+  bool wait_for(const std::string& text) {
+    char buf[4096];
+    while (output.find(text) == std::string::npos) {
+      const ssize_t n = read(err, buf, sizeof buf);
+      if (n <= 0) return false;
+      output.append(buf, std::size_t(n));
+    }
+    return true;
+  }
+  int wait() {  // the wait status; the rest of the output is read first
+    char buf[4096];
+    for (ssize_t n; (n = read(err, buf, sizeof buf)) > 0;) output.append(buf, std::size_t(n));
+    close(err);
+    int st = 0;
+    waitpid(pid, &st, 0);
+    return st;
+  }
+};
 
 const char* dry_scene =
     "[particles]\ncount = 300\nseed = 11\n[shear]\ninertial_number = 0.05\n"
@@ -123,4 +213,127 @@ TEST(RunCli, AFinishedRunIsNeverOverwritten) {
   EXPECT_GT(frames.front(), 300) << "the new leg's frames follow the replaced state";
   EXPECT_EQ(read_steps(a / "run.h5", "observables/mu/step").front(), 0) << "the observables of both legs";
   fs::remove_all(d);
+}
+
+// Ctrl-C during the shear: the run stops at the next step with status "interrupted", exit code 130, its
+// state, last frame, run.xdmf and summary.json written, and one line saying how to continue; continued as
+// that line says, it gives the uninterrupted run's frames and observables bit for bit.
+TEST(RunCli, SigintStopsCleanlyAndTheStateContinuesExactly) {
+  const fs::path d = scratch("sigint");
+  std::ofstream(d / "scene.toml") << dry_scene;
+  const fs::path a = d / "A";
+  Child run({"run", (d / "scene.toml").string(), "--out", a.string(), "--threads", "2", "--set", "run.steps=100000000"});
+  ASSERT_GT(run.pid, 0);
+  ASSERT_TRUE(run.wait_for("prepared in")) << run.output;
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // shearing by now
+  ASSERT_EQ(kill(run.pid, SIGINT), 0);
+  const int st = run.wait();
+  ASSERT_TRUE(WIFEXITED(st)) << "killed by signal " << WTERMSIG(st) << "\n" << run.output;
+  EXPECT_EQ(WEXITSTATUS(st), 130) << run.output;
+
+  const auto j = summary(a);
+  EXPECT_EQ(j["status"], "interrupted");
+  const int64_t step = j["steps"];
+  EXPECT_GT(step, 0);
+  EXPECT_EQ(j["error"].get<std::string>().rfind("interrupted by SIGINT at shear step " + std::to_string(step), 0), 0u)
+      << j["error"];
+  EXPECT_EQ(restart_step(a), step) << "the state of the step it stopped at";
+  const auto frames = read_all<int64_t>(a / "run.h5", "particles/grains/position/step");
+  ASSERT_FALSE(frames.empty());
+  EXPECT_EQ(frames.back(), step) << "a last particle frame";
+  EXPECT_TRUE(fs::exists(a / "run.xdmf") && fs::exists(a / "run.xdmf.h5"));
+  const std::string again = "Continue with: densus run --restart " + a.string() + " --out " + a.string() + "-2";
+  EXPECT_NE(run.output.find(again), std::string::npos) << run.output;
+
+  // Continued as the line says, to `step + 300`; against one uninterrupted run to the same step.
+  const std::string to = "run.steps=" + std::to_string(step + 300);
+  Result r = shell(densus_cmd("run --restart " + quoted(a.string()) + " --out " + quoted(a.string() + "-2") +
+                              " --threads 2 --quiet --set " + to));
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = shell(densus_cmd("run " + quoted((d / "scene.toml").string()) + " --out " + quoted((d / "ref").string()) +
+                       " --threads 2 --quiet --set " + to));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const fs::path b = a.string() + "-2", ref = d / "ref";
+  EXPECT_EQ(summary(b)["status"], "ok");
+  const auto steps_ref = read_all<int64_t>(ref / "run.h5", "particles/grains/position/step");
+  const auto steps_b = read_all<int64_t>(b / "run.h5", "particles/grains/position/step");
+  ASSERT_FALSE(steps_b.empty());
+  EXPECT_EQ(steps_b.back(), step + 300);
+  for (const char* field : {"position", "velocity", "angular_velocity", "force"}) {
+    const std::string p = std::string("particles/grains/") + field + "/value";
+    const auto x = read_all<double>(ref / "run.h5", p), y = read_all<double>(b / "run.h5", p);
+    const std::size_t frame = x.size() / steps_ref.size();
+    for (std::size_t k = 0; k < steps_b.size(); ++k) {
+      const auto it = std::find(steps_ref.begin(), steps_ref.end(), steps_b[k]);
+      if (it == steps_ref.end()) continue;  // the interrupted step's own frame: not a snapshot step
+      const std::size_t kr = std::size_t(it - steps_ref.begin());
+      EXPECT_EQ(std::memcmp(&x[kr * frame], &y[k * frame], frame * sizeof(double)), 0)
+          << field << " differs at step " << steps_b[k];
+    }
+  }
+  EXPECT_EQ(steps_ref.back(), steps_b.back());
+  for (const char* obs : {"mu", "phi", "kinetic_energy", "work_plates", "energy_residual"}) {
+    const std::string p = std::string("observables/") + obs;
+    EXPECT_EQ(read_all<int64_t>(ref / "run.h5", p + "/step"), read_all<int64_t>(b / "run.h5", p + "/step")) << obs;
+    const auto x = read_all<double>(ref / "run.h5", p + "/value"), y = read_all<double>(b / "run.h5", p + "/value");
+    ASSERT_EQ(x.size(), y.size()) << obs;
+    EXPECT_EQ(std::memcmp(x.data(), y.data(), x.size() * sizeof(double)), 0) << obs;
+  }
+  fs::remove_all(d);
+}
+
+// SIGTERM (a batch system's kill) during the preparation: stopped there (exit 143), the preparation's state
+// saved, no frame yet; continued, the run equals the uninterrupted one. A second SIGTERM right after the
+// first ends the process at once.
+TEST(RunCli, SigtermInThePreparationAndASecondSignal) {
+  const fs::path d = scratch("sigterm");
+  std::ofstream(d / "scene.toml") << dry_scene;
+  const fs::path a = d / "A";
+  {
+    Child run({"run", (d / "scene.toml").string(), "--out", a.string(), "--set", "run.steps=200"});
+    ASSERT_TRUE(run.wait_for("preparing")) << run.output;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    ASSERT_EQ(kill(run.pid, SIGTERM), 0);
+    const int st = run.wait();
+    ASSERT_TRUE(WIFEXITED(st)) << run.output;
+    if (run.output.find("prepared in") != std::string::npos) GTEST_SKIP() << "the preparation ended first";
+    EXPECT_EQ(WEXITSTATUS(st), 143) << run.output;
+    EXPECT_NE(run.output.find("interrupted by SIGTERM at preparation step"), std::string::npos) << run.output;
+  }
+  EXPECT_EQ(summary(a)["status"], "interrupted");
+  EXPECT_GT(restart_step(a), 0);
+  EXPECT_TRUE(read_all<int64_t>(a / "run.h5", "particles/grains/position/step").empty()) << "no frame before the shear";
+  Result r = shell(densus_cmd("run --restart " + quoted(a.string()) + " --out " + quoted(a.string() + "-2") +
+                              " --quiet"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = shell(densus_cmd("run " + quoted((d / "scene.toml").string()) + " --out " + quoted((d / "ref").string()) +
+                       " --quiet --set run.steps=200"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const fs::path b = a.string() + "-2";
+  EXPECT_EQ(summary(b)["steps"], summary(d / "ref")["steps"]);
+  EXPECT_EQ(summary(b)["prepare_steps"], summary(d / "ref")["prepare_steps"]);
+  EXPECT_EQ(read_all<double>(b / "run.h5", "particles/grains/position/value"),
+            read_all<double>(d / "ref" / "run.h5", "particles/grains/position/value"));
+
+  // Two signals back to back (two kinds: two of one kind pending at once would merge into one): the second
+  // does not wait for the step to end.
+  Child twice({"run", (d / "scene.toml").string(), "--out", (d / "C").string(), "--set", "run.steps=100000000"});
+  ASSERT_TRUE(twice.wait_for("prepared in")) << twice.output;
+  kill(twice.pid, SIGINT);
+  kill(twice.pid, SIGTERM);
+  const int st = twice.wait();
+  EXPECT_TRUE(WIFSIGNALED(st) && WTERMSIG(st) == SIGTERM) << twice.output;
+  fs::remove_all(d);
+}
+
+// The wall-clock rule for restart states between snapshots: a tenth of the elapsed time, at least half a
+// second, at least 20 times the last write's cost.
+TEST(RunCli, RestartStateIsDueAfterATenthOfTheElapsedTime) {
+  using densus::restart_state_due;
+  EXPECT_FALSE(restart_state_due(0.4, 1.0, 0.0));    // the half-second floor
+  EXPECT_TRUE(restart_state_due(0.5, 1.0, 0.0));
+  EXPECT_FALSE(restart_state_due(9.9, 100.0, 0.0));  // a tenth of 100 s
+  EXPECT_TRUE(restart_state_due(10.0, 100.0, 0.0));
+  EXPECT_FALSE(restart_state_due(5.0, 10.0, 0.3));   // a 0.3 s write: not more often than every 6 s
+  EXPECT_TRUE(restart_state_due(6.0, 10.0, 0.3));
 }

@@ -28,6 +28,18 @@ Scene resolve_scene(const std::string& path, const RunOptions& opt, const std::v
   return scene;
 }
 
+// DIR-2, DIR-3, ...: the first that does not exist ("." is named by its path, so that the sibling is one).
+std::string free_sibling(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  std::string base = fs::path(dir).lexically_normal().string();
+  while (base.size() > 1 && base.back() == '/') base.pop_back();
+  if (const auto name = fs::path(base).filename(); name.empty() || name == "." || name == "..")
+    base = fs::weakly_canonical(fs::absolute(dir), ec).string();
+  for (int k = 2;; ++k)
+    if (!fs::exists(base + "-" + std::to_string(k))) return base + "-" + std::to_string(k);
+}
+
 // A directory holds a run when it has run.h5 or summary.json. `densus run` never replaces one unasked: a
 // finished run is a result, and a restart continued into the directory it came from would truncate the
 // frames of its first leg (the new run.h5 carries the observables of both legs, but only its own frames).
@@ -45,15 +57,7 @@ void refuse_to_replace(const RunOptions& opt, bool overwrite) {
     if (!fs::is_directory(source)) source = source.has_parent_path() ? source.parent_path() : fs::path(".");
     same = fs::equivalent(source, out, ec);
   }
-  std::string alt = out.lexically_normal().string();
-  while (alt.size() > 1 && alt.back() == '/') alt.pop_back();
-  if (const auto name = fs::path(alt).filename(); name.empty() || name == "." || name == "..")
-    alt = fs::weakly_canonical(fs::absolute(out), ec).string();  // "." -> its name, so that "-2" is a sibling
-  for (int k = 2;; ++k)
-    if (!fs::exists(alt + "-" + std::to_string(k))) {
-      alt += "-" + std::to_string(k);
-      break;
-    }
+  const std::string alt = free_sibling(opt.out_dir);
   if (same)
     throw SceneError(opt.out_dir + " holds the run that --restart continues (" + found +
                      "): writing the new leg there would replace the first leg's frames. Continue into another "
@@ -130,8 +134,16 @@ int main(int argc, char** argv) {
     if (chk->parsed()) return check(resolve_scene(check_path, check_opt, check_sets), check_opt);
     refuse_to_replace(opt, overwrite);
     const Scene scene = resolve_scene(scene_path, opt, sets);
+    opt.catch_signals = true;
     Simulation sim(scene, opt);
     sim.run();
+    if (const int sig = sim.interrupted()) {
+      // Said even with --quiet: the one line that tells how to go on. Exit 128 + signal, as a shell reports it.
+      std::fprintf(stderr, "densus: %s; state saved in %s/restart.h5. Continue with: densus run --restart %s --out %s\n",
+                   sim.interruption().c_str(), opt.out_dir.c_str(), opt.out_dir.c_str(),
+                   free_sibling(opt.out_dir).c_str());
+      return 128 + sig;
+    }
     if (!opt.quiet)
       std::fprintf(stderr, "wrote %s/run.h5 and %s/summary.json\n", opt.out_dir.c_str(), opt.out_dir.c_str());
     return 0;

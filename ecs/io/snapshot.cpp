@@ -47,6 +47,18 @@ void RunFile::observe(const std::string& name, int64_t step, double time, double
   pending_.push_back({name, step, time, value});
 }
 
+// What the next flush adds to run.h5 at most: per observable series a 256-row chunk of step, time and value
+// for every 256 rows begun, and 12 KiB of HDF5 objects for a series not yet in the file (the first flush
+// creates some 50 series: about 0.5 MB).
+std::size_t RunFile::pending_bytes() const {
+  std::map<std::string, std::size_t> rows;
+  for (const auto& p : pending_) ++rows[p.name];
+  std::size_t bytes = 0;
+  for (const auto& [name, count] : rows)
+    bytes += (count / 256 + 1) * 3 * 256 * 8 + (observables_.count(name) ? 0 : std::size_t(12) << 10);
+  return bytes;
+}
+
 void RunFile::flush() {
   if (!file_) return;  // closed (or its close failed: nothing more can be written)
   // Observations are appended per series in one extension (a chunk of rows, not one value at a time),
@@ -75,18 +87,25 @@ void RunFile::flush() {
 namespace {
 // Bytes a snapshot adds at most (uncompressed frames, the restart state and its previous copy, which stays
 // until the rename) plus 64 KiB for HDF5 metadata and summary.json: checked before anything is written.
-std::size_t snapshot_bytes(const World& w) {
-  const std::size_t n = w.p.size(), frame = n * (4 * 24 + 3 * 8) + 24;
+// A new restart state (the previous one stays until the rename): twice the raw data, or 1.5 times the size
+// the last state took on disk (HDF5 adds a header per dataset: 284 kB for 300 spheres whose raw state is
+// about 140 kB), plus 64 KiB for HDF5 metadata and summary.json.
+std::size_t restart_bytes(const World& w, std::size_t last_state) {
+  const std::size_t n = w.p.size();
   std::size_t restart = n * (6 * 24 + 5 * 8 + 6 * 24 + 2 * 8) + w.pairs.size() * 16;  // particles, walls, i, j
   w.pairs.for_each_field([&](const PairFieldInfo& f, const auto& v) {
     if (f.restart) restart += v.size() * std::max<std::size_t>(sizeof(v[0]), 8);  // integers are saved as int64
   });
-  return frame + 2 * restart + (64 << 10);
+  return std::max(2 * restart, last_state + last_state / 2) + (64 << 10);
+}
+// A snapshot: the uncompressed frames and a restart state.
+std::size_t snapshot_bytes(const World& w, std::size_t last_state) {
+  return w.p.size() * (4 * 24 + 3 * 8) + 24 + restart_bytes(w, last_state);
 }
 }  // namespace
 
 void RunFile::snapshot(const World& w) {
-  h5::ensure_space(path_, snapshot_bytes(w));
+  h5::ensure_space(path_, snapshot_bytes(w, last_state_bytes_) + pending_bytes());
   const Particles& p = w.p;
   const hsize_t n = p.size();
   auto grains = h5::group(file_.id(), "/particles/grains");
@@ -144,8 +163,19 @@ void RunFile::snapshot(const World& w) {
     }
   }
 
-  // The complete state for an exact restart, in restart.h5 (replaced at every snapshot, atomically): run.h5
-  // is flushed first, so the state never names a frame or an observation that run.h5 may not hold.
+  write_state(w);  // its space was part of the check above
+}
+
+void RunFile::save_state(const World& w) {
+  h5::ensure_space(restart_path_, restart_bytes(w, last_state_bytes_) + pending_bytes());
+  write_state(w);
+}
+
+void RunFile::write_state(const World& w) {
+  const Particles& p = w.p;
+  const hsize_t n = p.size();
+  // The complete state for an exact restart, in restart.h5 (replaced atomically): run.h5 is flushed first,
+  // so the state never names a frame or an observation that run.h5 may not hold.
   flush();
   h5::AtomicFile state(restart_path_);
   auto r = h5::group(state.id(), "/restart");
@@ -205,6 +235,9 @@ void RunFile::snapshot(const World& w) {
   }
   r.reset();
   state.commit();
+  std::error_code ec;
+  last_state_bytes_ = std::size_t(std::filesystem::file_size(restart_path_, ec));
+  if (ec) last_state_bytes_ = 0;
 }
 
 namespace {

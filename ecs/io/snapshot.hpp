@@ -26,6 +26,9 @@ class RunFile {
   void observe(const std::string& name, int64_t step, double time, double value);
   // Particle frames, the fluid frame /fluid/NNNNNN (coupled runs) and /restart (written at the next flush too).
   void snapshot(const World& w);
+  // The /restart state alone (restart.h5; run.h5 flushed first): between snapshots, so that a killed run
+  // loses little (ecs/simulation.cpp), and at an interruption during the preparation (no frame then).
+  void save_state(const World& w);
   // Per-pair microstructure of the interacting pairs (contact or active lubrication) as /pairs/NNNNNN.
   void pairs_frame(const World& w);
   void flush();
@@ -44,6 +47,9 @@ class RunFile {
     double value;
   };
   std::vector<Pending> pending_;
+  void write_state(const World& w);
+  std::size_t pending_bytes() const;
+  std::size_t last_state_bytes_ = 0;  // restart.h5 on disk after the last state (the space check's measure)
   long pair_frames_ = 0, fluid_frames_ = 0;
 };
 
