@@ -28,6 +28,9 @@ TEST(Scene, UnknownKeyNamesFileLineAndKey) {
   EXPECT_NE(e.find("contact.frictoin_deg"), std::string::npos) << e;
   EXPECT_NE(e.find("did you mean 'contact.friction_deg'"), std::string::npos) << e;
   EXPECT_NE(error_of("[contakt]\nroughness = 0.03\n").find("bad.toml:1"), std::string::npos);
+  const std::string moved = error_of("[shear]\nstrain = 2\n");  // a key of [run] under [shear]
+  EXPECT_NE(moved.find("bad.toml:2: key 'shear.strain': unknown key (did you mean 'run.strain'?"), std::string::npos)
+      << moved;
 }
 
 TEST(Scene, WrongTypeAndRange) {

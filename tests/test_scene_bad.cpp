@@ -161,4 +161,18 @@ TEST(SceneBad, SetOverridesAreChecked) {
   EXPECT_EQ(error_of("scene.name=a\\b\"c"), "");
   EXPECT_EQ(s.name, "a\\b\"c");
   EXPECT_EQ(error_of("particles.count=10 # a comment"), "");
+  // The right name in the wrong section: the key where it is.
+  EXPECT_NE(error_of("shear.strain=2").find("did you mean 'run.strain'? [shear] has no 'strain'"), std::string::npos)
+      << error_of("shear.strain=2");
+  EXPECT_NE(error_of("run.viscous_number=0.2").find("did you mean 'fluid.viscous_number'"), std::string::npos);
+  // A word where a number goes: what the key takes, not toml++'s "Error while parsing boolean".
+  const std::string two = error_of("run.strain=two");
+  EXPECT_NE(two.find("--set run.strain=two: key 'run.strain' takes a number in [0, inf], and 'two' is not one"),
+            std::string::npos)
+      << two;
+  EXPECT_NE(error_of("run.steps=many").find("takes an integer in ["), std::string::npos);
+  EXPECT_NE(error_of("fluid.coupling=yes").find("takes a boolean (true or false), and 'yes' is not one"),
+            std::string::npos);
+  EXPECT_DOUBLE_EQ(s.real("run.strain"), load_scene_text("[particles]\ncount = 10\n", "x").real("run.strain"))
+      << "refused: unchanged";
 }

@@ -42,6 +42,18 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
 }
 
 std::string suggestion(const std::string& key) {
+  // The right name in the wrong section (shear.strain for run.strain): every key of that name.
+  const std::string leaf = key.substr(key.find('.') + 1);
+  std::vector<std::string> moved;
+  for (const auto& k : scene_schema()) {
+    const std::string full = k.key;
+    if (full != key && full.substr(full.find('.') + 1) == leaf) moved.push_back(full);
+  }
+  if (!moved.empty()) {
+    std::string s = " (did you mean '" + moved[0] + "'";
+    for (std::size_t i = 1; i < moved.size(); ++i) s += (i + 1 == moved.size() ? " or '" : ", '") + moved[i] + "'";
+    return s + "? [" + key.substr(0, key.find('.')) + "] has no '" + leaf + "')";
+  }
   std::string best;
   std::size_t best_d = 4;
   for (const auto& k : scene_schema()) {
@@ -232,7 +244,17 @@ void Scene::set(const std::string& assignment) {
   try {
     t = toml::parse("v = " + value, std::string_view("--set"));
   } catch (const toml::parse_error& e) {
-    throw SceneError("--set " + assignment + ": key '" + key + "': " + std::string(e.description()));
+    // toml++ reads an unquoted word as a failed boolean ("Error while parsing boolean"): say what the key takes.
+    std::string takes = std::string(type_name(spec->type));
+    if (spec->type == KeyType::integer || spec->type == KeyType::real) {
+      std::ostringstream r;
+      r << " in [" << spec->min << ", " << spec->max << "]" << (spec->unit[0] ? std::string(" ") + spec->unit : "");
+      takes += r.str();
+    } else if (spec->type == KeyType::boolean) {
+      takes += " (true or false)";
+    }
+    throw SceneError("--set " + assignment + ": key '" + key + "' takes " + takes + ", and '" + value +
+                     "' is not one (TOML: " + std::string(e.description()) + ")");
   }
   if (t.size() != 1 || !t.contains("v"))
     throw SceneError("--set " + assignment + ": key '" + key + "': expected one value, got more TOML after it");
