@@ -1,6 +1,7 @@
 #include "ecs/simulation.hpp"
 
 #include <tbb/global_control.h>
+#include <tbb/info.h>
 
 #include <algorithm>
 #include <cmath>
@@ -163,6 +164,12 @@ void Simulation::run() {
   using clock = std::chrono::steady_clock;
   std::optional<tbb::global_control> threads;
   const int nthreads = opt_.threads > 0 ? opt_.threads : int(set_.threads);
+  const int cores = tbb::info::default_concurrency();  // the cores this process may use (affinity, cgroups)
+  // More threads than cores only time-slice: 4 threads made the lubricated scene 60 % slower than 2 on 2 cores.
+  if (nthreads > cores)
+    set_.warnings.push_back(std::to_string(nthreads) + " threads on " + std::to_string(cores) +
+                            " cores: the extra threads only share them and slow the run; 0 (all cores) or at most " +
+                            std::to_string(cores));
   if (nthreads > 0) threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(nthreads));
 
   std::filesystem::create_directories(opt_.out_dir);

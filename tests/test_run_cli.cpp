@@ -4,6 +4,7 @@
 // bit for bit; a second signal ends it at once.
 #include <gtest/gtest.h>
 #include <hdf5.h>
+#include <tbb/info.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -336,4 +337,30 @@ TEST(RunCli, RestartStateIsDueAfterATenthOfTheElapsedTime) {
   EXPECT_TRUE(restart_state_due(10.0, 100.0, 0.0));
   EXPECT_FALSE(restart_state_due(5.0, 10.0, 0.3));   // a 0.3 s write: not more often than every 6 s
   EXPECT_TRUE(restart_state_due(6.0, 10.0, 0.3));
+}
+
+// --threads 0 is all cores, as run.threads = 0; more threads than cores run, with a warning (said and in
+// summary.json).
+TEST(RunCli, ThreadsZeroIsAllCoresAndTooManyAreWarnedOf) {
+  const fs::path d = scratch("threads");
+  std::ofstream(d / "scene.toml") << dry_scene;
+  const std::string scene = quoted((d / "scene.toml").string());
+  const int cores = tbb::info::default_concurrency();
+  Result r = shell(densus_cmd("run " + scene + " --out " + quoted((d / "all").string()) +
+                              " --threads 0 --set run.steps=50 --set run.threads=1"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(summary(d / "all")["threads"], cores) << "--threads 0 overrides run.threads = 1 with all cores";
+  EXPECT_EQ(r.output.find("threads on"), std::string::npos) << r.output;
+  const int many = cores + 1;
+  r = shell(densus_cmd("run " + scene + " --out " + quoted((d / "many").string()) + " --threads " +
+                       std::to_string(many) + " --set run.steps=50"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string warning =
+      std::to_string(many) + " threads on " + std::to_string(cores) + " cores: the extra threads only share them";
+  EXPECT_NE(r.output.find("warning: " + warning), std::string::npos) << r.output;
+  const auto j = summary(d / "many");
+  EXPECT_EQ(j["threads"], many);
+  ASSERT_FALSE(j["warnings"].empty());
+  EXPECT_EQ(j["warnings"][0].get<std::string>().rfind(warning, 0), 0u) << j["warnings"];
+  fs::remove_all(d);
 }

@@ -99,8 +99,8 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "run a scene: writes DIR/run.h5 and DIR/summary.json");
   run->add_option("scene", scene_path, "scene file (TOML)");
   run->add_option("--out", opt.out_dir, "output directory")->capture_default_str();
-  run->add_option("--threads", opt.threads, "worker threads (default: run.threads, or all cores)")
-      ->check(CLI::Range(1, 4096));
+  run->add_option("--threads", opt.threads, "worker threads, 0 for all cores (default: run.threads, whose 0 is all cores)")
+      ->check(CLI::Range(0, 4096));
   run->add_option("--set", sets, "override a scene value, section.key=value (repeatable)")
       ->expected(1)
       ->allow_extra_args(false)
@@ -133,7 +133,8 @@ int main(int argc, char** argv) {
     }
     if (chk->parsed()) return check(resolve_scene(check_path, check_opt, check_sets), check_opt);
     refuse_to_replace(opt, overwrite);
-    const Scene scene = resolve_scene(scene_path, opt, sets);
+    Scene scene = resolve_scene(scene_path, opt, sets);
+    if (run->count("--threads") && opt.threads == 0) scene.set("run.threads=0");  // all cores, as run.threads = 0
     opt.catch_signals = true;
     Simulation sim(scene, opt);
     sim.run();
