@@ -114,7 +114,7 @@ target_link_libraries(densus_core PUBLIC TBB::tbb ${HDF5_C_LIBRARIES} tomlpluspl
 target_compile_definitions(densus_core PUBLIC ${HDF5_DEFINITIONS})
 
 add_executable(densus tools/densus.cpp)
-target_link_libraries(densus PRIVATE densus_core CLI11::CLI11)
+target_link_libraries(densus PRIVATE densus_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(densus PRIVATE DENSUS_VERSION="${DENSUS_GIT_VERSION}")
 # run.h5 -> run.xdmf for ParaView/VisIt (also for runs written before the run loop wrote it).
 add_executable(densus-xdmf tools/xdmf.cpp)

@@ -364,3 +364,34 @@ TEST(RunCli, ThreadsZeroIsAllCoresAndTooManyAreWarnedOf) {
   EXPECT_EQ(j["warnings"][0].get<std::string>().rfind(warning, 0), 0u) << j["warnings"];
   fs::remove_all(d);
 }
+
+// The end of `densus run`: a few lines with the numbers of summary.json (mu, phi_bulk and their errors, I and
+// I_run), not the whole record.
+TEST(RunCli, EndsWithAShortSummaryOfSummaryJson) {
+  const fs::path d = scratch("summary");
+  std::ofstream(d / "scene.toml") << dry_scene;
+  const Result r = shell(densus_cmd("run " + quoted((d / "scene.toml").string()) + " --out " +
+                                    quoted((d / "A").string()) + " --set run.strain=2.5 --set run.average_from_strain=1"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto j = summary(d / "A");
+  auto printed = [&](const std::string& label) {  // the number after "label = "
+    const auto at = r.output.find(label + " = ");
+    EXPECT_NE(at, std::string::npos) << label << "\n" << r.output;
+    return at == std::string::npos ? -1.0 : std::stod(r.output.substr(at + label.size() + 3));
+  };
+  auto err_of = [&](const std::string& label) {  // the number after "label = X +- "
+    const auto at = r.output.find(" +- ", r.output.find(label + " = "));
+    return at == std::string::npos ? -1.0 : std::stod(r.output.substr(at + 4));
+  };
+  ASSERT_TRUE(j["mu"].is_number()) << j.dump();
+  EXPECT_NEAR(printed("mu"), j["mu"].get<double>(), 1e-4 * std::abs(j["mu"].get<double>()));
+  EXPECT_NEAR(err_of("mu"), j["mu_err"].get<double>(), 0.06 * j["mu_err"].get<double>());  // two digits
+  EXPECT_NEAR(printed("phi_bulk"), j["phi_bulk"].get<double>(), 1e-4);
+  EXPECT_NEAR(printed("I_run"), j["I_run"].get<double>(), 1e-4 * j["I_run"].get<double>());
+  EXPECT_NE(r.output.find("strain 2.5 in " + std::to_string(j["steps"].get<int64_t>()) + " shear steps"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("the whole record: " + (d / "A").string() + "/summary.json"), std::string::npos);
+  EXPECT_EQ(r.output.find("\"mu\":"), std::string::npos) << "not the JSON itself";
+  fs::remove_all(d);
+}

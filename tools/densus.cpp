@@ -2,6 +2,8 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -65,6 +67,44 @@ void refuse_to_replace(const RunOptions& opt, bool overwrite) {
                      "give --overwrite to replace the first leg");
   throw SceneError(opt.out_dir + " already holds a run (" + found + "): not overwriting it. Choose another "
                    "directory (e.g. --out " + alt + "), or give --overwrite to replace it");
+}
+
+// The end of a run in a few lines (summary.json holds the whole record): status, strain, steps and wall
+// time, mu and phi_bulk with their standard errors, and the inertial and viscous numbers asked for and
+// those the plates' speed gave (Iv_run, I_run: what to compare with a constitutive law).
+void say_summary(const std::string& dir) {
+  std::ifstream in(std::filesystem::path(dir) / "summary.json");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const std::exception&) {
+    return;  // no summary: the run said why
+  }
+  auto num = [&](const char* key, const char* format = "%.4g") -> std::string {
+    if (!j.contains(key) || !j[key].is_number()) return "null";
+    char buf[64];
+    std::snprintf(buf, sizeof buf, format, j[key].get<double>());
+    return buf;
+  };
+  auto with_err = [&](const char* key, const char* err) {
+    std::string s = num(key);
+    if (s != "null" && num(err) != "null") s += " +- " + num(err, "%.2g");
+    return s;
+  };
+  std::fprintf(stderr, "%s: %s, strain %s in %s shear steps, %s s (wall)\n", j.value("scene", "run").c_str(),
+               j.value("status", "?").c_str(), num("strain", "%.3g").c_str(), num("steps", "%.0f").c_str(),
+               num("wall_seconds", "%.3g").c_str());
+  if (num("mu") == "null")
+    std::fprintf(stderr, "  mu, phi_bulk: no average (the averages start at run.average_from_strain = %s)\n",
+                 num("average_from_strain").c_str());
+  else
+    std::fprintf(stderr, "  mu = %s   phi_bulk = %s\n", with_err("mu", "mu_err").c_str(),
+                 with_err("phi_bulk", "phi_bulk_err").c_str());
+  const bool viscous = j.contains("Iv") && j["Iv"].is_number() && j["Iv"].get<double>() > 0;  // 0: dry
+  std::fprintf(stderr, "  %sI = %s, I_run = %s  (_run: at the plates' speed over the window)\n",
+               viscous ? ("Iv = " + num("Iv") + ", Iv_run = " + num("Iv_run") + ";  ").c_str() : "",
+               num("I").c_str(), num("I_run").c_str());
+  std::fprintf(stderr, "  the whole record: %s/summary.json\n", dir.c_str());
 }
 
 int check(const Scene& scene, const RunOptions& opt) {
@@ -145,8 +185,10 @@ int main(int argc, char** argv) {
                    free_sibling(opt.out_dir).c_str());
       return 128 + sig;
     }
-    if (!opt.quiet)
+    if (!opt.quiet) {
       std::fprintf(stderr, "wrote %s/run.h5 and %s/summary.json\n", opt.out_dir.c_str(), opt.out_dir.c_str());
+      say_summary(opt.out_dir);
+    }
     return 0;
   } catch (const SceneError& e) {
     std::fprintf(stderr, "densus: %s\n", e.what());
