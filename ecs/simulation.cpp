@@ -4,6 +4,7 @@
 #include <tbb/info.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <chrono>
 #include <cstdio>
@@ -27,10 +28,13 @@ namespace densus {
 namespace {
 // SIGINT/SIGTERM (RunOptions::catch_signals): the first asks the run to stop at the next step boundary; a
 // second one ends the process at once (default action), as an impatient user expects.
+// Two signals may be handled at once on two threads: the count decides which one is the second.
 volatile std::sig_atomic_t g_signal = 0;
+std::atomic<int> g_signals{0};
+static_assert(std::atomic<int>::is_always_lock_free, "a lock-free atomic is async-signal-safe");
 
 extern "C" void on_signal(int sig) {
-  if (g_signal) {
+  if (g_signals.fetch_add(1) > 0) {
     std::signal(sig, SIG_DFL);
     std::raise(sig);
     return;
@@ -46,6 +50,7 @@ class SignalGuard {
   explicit SignalGuard(bool on) : on_(on) {
     if (!on_) return;
     g_signal = 0;
+    g_signals = 0;
     struct sigaction sa {};
     sa.sa_handler = on_signal;
     sigemptyset(&sa.sa_mask);  // one handler at a time: a SIGTERM right after a SIGINT is the second signal

@@ -317,13 +317,16 @@ TEST(RunCli, SigtermInThePreparationAndASecondSignal) {
             read_all<double>(d / "ref" / "run.h5", "particles/grains/position/value"));
 
   // Two signals back to back (two kinds: two of one kind pending at once would merge into one): the second
-  // does not wait for the step to end.
+  // ends the process by its default action, without waiting for the step to end.
   Child twice({"run", (d / "scene.toml").string(), "--out", (d / "C").string(), "--set", "run.steps=100000000"});
   ASSERT_TRUE(twice.wait_for("prepared in")) << twice.output;
   kill(twice.pid, SIGINT);
   kill(twice.pid, SIGTERM);
   const int st = twice.wait();
-  EXPECT_TRUE(WIFSIGNALED(st) && WTERMSIG(st) == SIGTERM) << twice.output;
+  // (Two threads may take them in either order: whichever comes second ends the process.)
+  EXPECT_TRUE(WIFSIGNALED(st) && (WTERMSIG(st) == SIGTERM || WTERMSIG(st) == SIGINT))
+      << (WIFEXITED(st) ? "exit " + std::to_string(WEXITSTATUS(st)) : "signal " + std::to_string(WTERMSIG(st)))
+      << "\n" << twice.output;
   fs::remove_all(d);
 }
 

@@ -4,7 +4,7 @@
   test_view.py DENSUS SOURCE_DIR
 
 Runs a tiny lubricated scene with particle and pair frames, renders frame 2 with tools/view (pvpython,
-offscreen, under xvfb-run without a display) and checks the picture: its size, that it is not blank (the
+offscreen, on a virtual display (Xvfb) without one) and checks the picture: its size, that it is not blank (the
 spheres cover a good part of it), that it holds the force-chain colours (red tubes) and the speed colours
 (the viridis spheres), and the line tools/view prints (the frame's step and the /pairs frame it drew).
 A frame that does not exist and a directory without a run are refused with their names, writing nothing.
