@@ -115,7 +115,7 @@ target_link_libraries(densus_core PUBLIC TBB::tbb ${HDF5_C_LIBRARIES} tomlpluspl
 target_compile_definitions(densus_core PUBLIC ${HDF5_DEFINITIONS})
 
 add_executable(densus tools/densus.cpp)
-target_link_libraries(densus PRIVATE densus_core CLI11::CLI11)
+target_link_libraries(densus PRIVATE densus_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(densus PRIVATE DENSUS_VERSION="${DENSUS_GIT_VERSION}")
 # run.h5 -> run.xdmf for ParaView/VisIt (also for runs written before the run loop wrote it).
 add_executable(densus-xdmf tools/xdmf.cpp)
@@ -148,6 +148,7 @@ if(DENSUS_TESTS)
     tests/test_scene_bad.cpp
     tests/test_guards.cpp
     tests/test_restart_cli.cpp
+    tests/test_run_cli.cpp
     tests/test_pfv_coupling.cpp
     tests/test_steady_state.cpp
     tests/test_fluid_viscous.cpp
@@ -206,6 +207,17 @@ if(DENSUS_TESTS)
   else()
     message(WARNING "libxdmf-dev not found: the xdmf_roundtrip test is not built (tools/setup installs it)")
   endif()
+  # run.xdmf opened by ParaView's XDMF 2 and XDMF 3 readers (pvpython; Debian paraview, python3-paraview). The test
+  # fails when pvpython is missing: tools/setup installs it.
+  add_test(NAME xdmf_paraview
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/xdmf/test_paraview.py $<TARGET_FILE:densus>
+                   ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(xdmf_paraview PROPERTIES TIMEOUT 300)
+  # tools/view: the offscreen picture of a small run (pvpython under xvfb-run), checked by its colours.
+  add_test(NAME view_png
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/xdmf/test_view.py $<TARGET_FILE:densus>
+                   ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(view_png PROPERTIES TIMEOUT 300)
 endif()
 
 if(DENSUS_BENCH)

@@ -1,6 +1,9 @@
 // densus: run or check a scene (design.md, "Command line"). CLI11 parses the command line.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -25,6 +28,83 @@ Scene resolve_scene(const std::string& path, const RunOptions& opt, const std::v
   }
   for (const auto& s : sets) scene.set(s);
   return scene;
+}
+
+// DIR-2, DIR-3, ...: the first that does not exist ("." is named by its path, so that the sibling is one).
+std::string free_sibling(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  std::string base = fs::path(dir).lexically_normal().string();
+  while (base.size() > 1 && base.back() == '/') base.pop_back();
+  if (const auto name = fs::path(base).filename(); name.empty() || name == "." || name == "..")
+    base = fs::weakly_canonical(fs::absolute(dir), ec).string();
+  for (int k = 2;; ++k)
+    if (!fs::exists(base + "-" + std::to_string(k))) return base + "-" + std::to_string(k);
+}
+
+// A directory holds a run when it has run.h5 or summary.json. `densus run` never replaces one unasked: a
+// finished run is a result, and a restart continued into the directory it came from would truncate the
+// frames of its first leg (the new run.h5 carries the observables of both legs, but only its own frames).
+void refuse_to_replace(const RunOptions& opt, bool overwrite) {
+  namespace fs = std::filesystem;
+  const fs::path out(opt.out_dir);
+  std::string found;
+  for (const char* name : {"run.h5", "summary.json"})
+    if (fs::exists(out / name)) found += std::string(found.empty() ? "" : ", ") + name;
+  if (found.empty() || overwrite) return;
+  std::error_code ec;
+  bool same = false;  // --restart names this directory, or its run.h5 or restart.h5
+  if (!opt.restart.empty()) {
+    fs::path source(opt.restart);
+    if (!fs::is_directory(source)) source = source.has_parent_path() ? source.parent_path() : fs::path(".");
+    same = fs::equivalent(source, out, ec);
+  }
+  const std::string alt = free_sibling(opt.out_dir);
+  if (same)
+    throw SceneError(opt.out_dir + " holds the run that --restart continues (" + found +
+                     "): writing the new leg there would replace the first leg's frames. Continue into another "
+                     "directory (--out " + alt + ": its run.h5 and summary.json cover both legs' observables), or "
+                     "give --overwrite to replace the first leg");
+  throw SceneError(opt.out_dir + " already holds a run (" + found + "): not overwriting it. Choose another "
+                   "directory (e.g. --out " + alt + "), or give --overwrite to replace it");
+}
+
+// The end of a run in a few lines (summary.json holds the whole record): status, strain, steps and wall
+// time, mu and phi_bulk with their standard errors, and the inertial and viscous numbers asked for and
+// those the plates' speed gave (Iv_run, I_run: what to compare with a constitutive law).
+void say_summary(const std::string& dir) {
+  std::ifstream in(std::filesystem::path(dir) / "summary.json");
+  nlohmann::json j;
+  try {
+    in >> j;
+  } catch (const std::exception&) {
+    return;  // no summary: the run said why
+  }
+  auto num = [&](const char* key, const char* format = "%.4g") -> std::string {
+    if (!j.contains(key) || !j[key].is_number()) return "null";
+    char buf[64];
+    std::snprintf(buf, sizeof buf, format, j[key].get<double>());
+    return buf;
+  };
+  auto with_err = [&](const char* key, const char* err) {
+    std::string s = num(key);
+    if (s != "null" && num(err) != "null") s += " +- " + num(err, "%.2g");
+    return s;
+  };
+  std::fprintf(stderr, "%s: %s, strain %s in %s shear steps, %s s (wall)\n", j.value("scene", "run").c_str(),
+               j.value("status", "?").c_str(), num("strain", "%.3g").c_str(), num("steps", "%.0f").c_str(),
+               num("wall_seconds", "%.3g").c_str());
+  if (num("mu") == "null")
+    std::fprintf(stderr, "  mu, phi_bulk: no average (the averages start at run.average_from_strain = %s)\n",
+                 num("average_from_strain").c_str());
+  else
+    std::fprintf(stderr, "  mu = %s   phi_bulk = %s\n", with_err("mu", "mu_err").c_str(),
+                 with_err("phi_bulk", "phi_bulk_err").c_str());
+  const bool viscous = j.contains("Iv") && j["Iv"].is_number() && j["Iv"].get<double>() > 0;  // 0: dry
+  std::fprintf(stderr, "  %sI = %s, I_run = %s  (_run: at the plates' speed over the window)\n",
+               viscous ? ("Iv = " + num("Iv") + ", Iv_run = " + num("Iv_run") + ";  ").c_str() : "",
+               num("I").c_str(), num("I_run").c_str());
+  std::fprintf(stderr, "  the whole record: %s/summary.json\n", dir.c_str());
 }
 
 int check(const Scene& scene, const RunOptions& opt) {
@@ -59,14 +139,16 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "run a scene: writes DIR/run.h5 and DIR/summary.json");
   run->add_option("scene", scene_path, "scene file (TOML)");
   run->add_option("--out", opt.out_dir, "output directory")->capture_default_str();
-  run->add_option("--threads", opt.threads, "worker threads (default: run.threads, or all cores)")
-      ->check(CLI::Range(1, 4096));
+  run->add_option("--threads", opt.threads, "worker threads, 0 for all cores (default: run.threads, whose 0 is all cores)")
+      ->check(CLI::Range(0, 4096));
   run->add_option("--set", sets, "override a scene value, section.key=value (repeatable)")
       ->expected(1)
       ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   run->add_option("--restart", opt.restart, "continue from the /restart state of a run.h5");
   run->add_flag("--quiet", opt.quiet, "no progress or timing table");
+  bool overwrite = false;
+  run->add_flag("--overwrite", overwrite, "replace the run already in --out (refused without it)");
 
   auto* chk = app.add_subcommand("check", "validate a scene and print what it derives (N, dt, schedule)");
   chk->add_option("scene", check_path, "scene file (TOML)");
@@ -90,11 +172,23 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (chk->parsed()) return check(resolve_scene(check_path, check_opt, check_sets), check_opt);
-    const Scene scene = resolve_scene(scene_path, opt, sets);
+    refuse_to_replace(opt, overwrite);
+    Scene scene = resolve_scene(scene_path, opt, sets);
+    if (run->count("--threads") && opt.threads == 0) scene.set("run.threads=0");  // all cores, as run.threads = 0
+    opt.catch_signals = true;
     Simulation sim(scene, opt);
     sim.run();
-    if (!opt.quiet)
+    if (const int sig = sim.interrupted()) {
+      // Said even with --quiet: the one line that tells how to go on. Exit 128 + signal, as a shell reports it.
+      std::fprintf(stderr, "densus: %s; state saved in %s/restart.h5. Continue with: densus run --restart %s --out %s\n",
+                   sim.interruption().c_str(), opt.out_dir.c_str(), opt.out_dir.c_str(),
+                   free_sibling(opt.out_dir).c_str());
+      return 128 + sig;
+    }
+    if (!opt.quiet) {
       std::fprintf(stderr, "wrote %s/run.h5 and %s/summary.json\n", opt.out_dir.c_str(), opt.out_dir.c_str());
+      say_summary(opt.out_dir);
+    }
     return 0;
   } catch (const SceneError& e) {
     std::fprintf(stderr, "densus: %s\n", e.what());
