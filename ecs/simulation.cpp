@@ -145,9 +145,34 @@ SteadyState Simulation::mu_steady_state() const {
     while (skip < mu.size() && skip < st_it->second.size() && st_it->second[skip] <= 0) ++skip;
   SteadyState st = steady_state(mu.subspan(skip), stopping_batches(set_.blocks), set_.target_mu_err);
   st.truncation.start += skip;  // an index into the whole series, as the summary reads it
-  if (set_.target_mu_rel_err > 0 && !st.converged && st.truncation.detected && st.uncorrelated &&
-      st.window.per_batch >= 5)
-    st.converged = st.window.err <= set_.target_mu_rel_err * std::abs(st.window.mean);
+  const long batches = stopping_batches(set_.blocks);
+  auto reached = [&](const SteadyState& s) {
+    if (!s.truncation.detected || !s.uncorrelated || s.window.per_batch < 5) return false;
+    return s.window.err <= std::max(set_.target_mu_err, set_.target_mu_rel_err * std::abs(s.window.mean));
+  };
+  if (set_.target_mu_rel_err > 0 && !st.converged) st.converged = reached(st);
+  // A coupled run is steady once the pore pressure is too: the suction of the start-up transient drains on
+  // the cell's consolidation time, after mu may look steady (docs/pore_flow.md section 6). The window then
+  // starts after the later of the two transients (MSER-5 on p / T_y as on mu), and the stop waits until the
+  // window's mean p / T_y is within 0.02 (or twice its error) of zero.
+  const auto p_it = w_.obs.values.find("pore_pressure"), ty_it = w_.obs.values.find("T_y");
+  if (set_.fluid_coupling && st.truncation.detected && p_it != w_.obs.values.end() && ty_it != w_.obs.values.end() &&
+      p_it->second.size() == mu.size() && ty_it->second.size() == mu.size()) {
+    std::vector<double> ratio(mu.size() - skip);
+    for (std::size_t r = skip; r < mu.size(); ++r)
+      ratio[r - skip] = ty_it->second[r] != 0 ? p_it->second[r] / ty_it->second[r] : 0.0;
+    const Truncation tp = mser5(ratio);
+    if (!tp.detected) {
+      st.converged = false;
+    } else if (skip + tp.start > st.truncation.start) {
+      st.truncation.start = skip + tp.start;
+      st.window = batch_means(mu.subspan(st.truncation.start), batches);
+      st.uncorrelated = st.window.lag1 <= lag1_limit(batches);
+      st.converged = reached(st);
+    }
+    const BatchMeans pw = batch_means(std::span<const double>(ratio).subspan(st.truncation.start - skip), batches);
+    st.converged = st.converged && std::abs(pw.mean) <= std::max(0.02, 2 * pw.err);
+  }
   return st;
 }
 
