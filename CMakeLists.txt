@@ -86,6 +86,7 @@ add_library(densus_core STATIC
   ecs/setup.cpp
   ecs/neighbour_rebuild.cpp
   ecs/pore_flow_build.cpp
+  ecs/thread_trial.cpp
   ecs/particle_order.cpp
   ecs/observe.cpp
   ecs/steady_state.cpp

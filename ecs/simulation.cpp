@@ -22,6 +22,7 @@
 #include "ecs/observe.hpp"
 #include "ecs/progress.hpp"
 #include "ecs/setup.hpp"
+#include "ecs/thread_trial.hpp"
 #include "ecs/time_step.hpp"
 
 namespace densus {
@@ -293,8 +294,21 @@ void Simulation::run() {
     const int64_t step0 = w_.step;
     progress.shear_start(w_);
     last_state = clock::now();  // the shear's first snapshot
+    // No thread count given: the first steps measure which one is fastest here (ecs/thread_trial.hpp).
+    std::optional<ThreadTrial> trial;
+    if (nthreads <= 0) trial.emplace(cores);
+    threads_measured_ = trial && trial->active();
     while (!done()) {
+      if (trial) trial->before_step();
       sched_.run_once(ctx);  // observation, pair export and snapshots are systems too
+      if (trial && trial->active()) {
+        trial->after_step();
+        if (!trial->active()) {
+          thread_trial_ = trial->seconds_per_step();
+          thread_choice_ = trial->chosen();
+          progress.say(trial->describe());
+        }
+      }
       progress.shear_tick(w_);
       say_run_warnings();
       if (g_signal) {
@@ -404,7 +418,11 @@ void Simulation::write_summary(const std::string& status, const std::string& err
   in.stop = stop;
   in.cpu_seconds = shear_cpu_;
   in.guard = guard;
-  in.threads = int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+  in.threads = thread_choice_ > 0
+                   ? thread_choice_
+                   : int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+  in.thread_trial = thread_trial_;
+  in.threads_measured = threads_measured_;
   in.neighbour_builds = w_.neighbour_builds;
   in.prepare_steps = w_.phase == Phase::shear ? w_.prepare_steps : w_.step;
   in.triangulation_builds = w_.triangulation_builds;

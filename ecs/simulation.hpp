@@ -74,6 +74,9 @@ class Simulation {
   std::size_t checked_rows_ = 0;  // observation rows the stopping rule has seen
   std::string stop_reason_;       // "target_mu_err", "strain" or "steps" once done
   int interrupted_ = 0;           // SIGINT or SIGTERM, once the run stopped on one
+  std::map<int, double> thread_trial_;  // seconds per step of each thread count tried (auto thread count)
+  int thread_choice_ = 0;                // the count the trial chose (0: no trial)
+  bool threads_measured_ = false;        // the run measured its thread count (a trial started)
 };
 
 }  // namespace densus

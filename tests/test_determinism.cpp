@@ -2,6 +2,7 @@
 // bit-identical to an uninterrupted one; a NaN mid-run is reported with the particle and the step, and what was written
 // survives.
 #include <gtest/gtest.h>
+#include <tbb/info.h>
 
 #include "tests/scratch.hpp"
 #include "tests/run_helpers.hpp"
@@ -232,4 +233,25 @@ TEST(Determinism, NonFiniteStateIsReportedAndOutputKept) {
   buf << js.rdbuf();
   EXPECT_NE(buf.str().find("\"status\": \"failed\""), std::string::npos);
   EXPECT_NE(buf.str().find("particle 1"), std::string::npos);
+}
+
+// No thread count given (threads 0): the first shear steps try 1 and 2 threads in interleaved blocks and the
+// run goes on with the faster (ecs/thread_trial.hpp). summary.json says what was measured and chosen, and the
+// run is the same bits as on a fixed thread count (the trial's steps are steps of the run).
+TEST(Determinism, MeasuredThreadCountKeepsTheBits) {
+  if (tbb::info::default_concurrency() < 2) GTEST_SKIP() << "one core: no trial";
+  const std::string d0 = scratch_dir("det_auto"), d1 = scratch_dir("det_auto_1");
+  const Scene s = with({"particles.count=200", "run.steps=30000", "run.observe_interval=1000"});
+  const World a = run(s, d0, 0);
+  const World b = run(s, d1, 1);
+  expect_identical(a, b);
+  std::ifstream in(d0 + "/summary.json");
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string j = text.str();
+  ASSERT_NE(j.find("\"thread_trial_seconds_per_step\""), std::string::npos) << "the trial did not finish";
+  EXPECT_NE(j.find("\"1\":"), std::string::npos);
+  EXPECT_NE(j.find("\"2\":"), std::string::npos);
+  std::filesystem::remove_all(d0);
+  std::filesystem::remove_all(d1);
 }

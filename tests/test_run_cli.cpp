@@ -352,7 +352,8 @@ TEST(RunCli, ThreadsZeroIsAllCoresAndTooManyAreWarnedOf) {
   Result r = shell(densus_cmd("run " + scene + " --out " + quoted((d / "all").string()) +
                               " --threads 0 --set run.steps=50 --set run.threads=1"));
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_EQ(summary(d / "all")["threads"], cores) << "--threads 0 overrides run.threads = 1 with all cores";
+  // --threads 0 overrides run.threads = 1: the run measures its thread count (ecs/thread_trial.hpp)
+  EXPECT_EQ(summary(d / "all")["threads_mode"], cores > 1 ? "measured" : "fixed");
   EXPECT_EQ(r.output.find("threads on"), std::string::npos) << r.output;
   const int many = cores + 1;
   r = shell(densus_cmd("run " + scene + " --out " + quoted((d / "many").string()) + " --threads " +

@@ -139,7 +139,7 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "run a scene: writes DIR/run.h5 and DIR/summary.json");
   run->add_option("scene", scene_path, "scene file (TOML)");
   run->add_option("--out", opt.out_dir, "output directory")->capture_default_str();
-  run->add_option("--threads", opt.threads, "worker threads, 0 for all cores (default: run.threads, whose 0 is all cores)")
+  run->add_option("--threads", opt.threads, "worker threads; 0: measured, the fastest of 1, 2, 4, ... up to all cores over the first shear steps (default: run.threads)")
       ->check(CLI::Range(0, 4096));
   run->add_option("--set", sets, "override a scene value, section.key=value (repeatable)")
       ->expected(1)
@@ -174,7 +174,7 @@ int main(int argc, char** argv) {
     if (chk->parsed()) return check(resolve_scene(check_path, check_opt, check_sets), check_opt);
     refuse_to_replace(opt, overwrite);
     Scene scene = resolve_scene(scene_path, opt, sets);
-    if (run->count("--threads") && opt.threads == 0) scene.set("run.threads=0");  // all cores, as run.threads = 0
+    if (run->count("--threads") && opt.threads == 0) scene.set("run.threads=0");  // measured, as run.threads = 0
     opt.catch_signals = true;
     Simulation sim(scene, opt);
     sim.run();

@@ -90,7 +90,9 @@ const std::vector<KeySpec>& scene_schema() {
       {"run.warn_overlap", K::real, "0.25", 0, inf, "",
        "contact compression (eps - h)/a above which the run warns once (log and summary.json run_warnings) and "
        "goes on: matters where run.guard_overlap is raised above it (summary.json overlap_max has the peak)"},
-      {"run.threads", K::integer, "0", 0, 4096, "", "worker threads (0: all cores); --threads overrides"},
+      {"run.threads", K::integer, "0", 0, 4096, "",
+       "worker threads (0: the fastest of 1, 2, 4, ... up to all cores, measured over the first shear steps; the "
+       "bits do not depend on it); --threads overrides"},
       {"fluid.viscosity", K::real, "0", 0, inf, "Pa s", "eta; 0 is dry (no lubrication kernel runs)",
        "fluid.viscous_number"},
       {"fluid.viscous_number", K::real, "", 0, inf, "",

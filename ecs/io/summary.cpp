@@ -49,6 +49,12 @@ void write_summary_json(const std::string& path, const SummaryInput& in) {
       in.shear_wall_seconds > 0 ? double(in.shear_steps_timed) * double(in.particles) / in.shear_wall_seconds : NAN;
   j["cpu_seconds"] = in.cpu_seconds;
   j["threads"] = in.threads;
+  j["threads_mode"] = in.threads_measured ? "measured" : "fixed";
+  if (!in.thread_trial.empty()) {  // the thread count was measured at the start of the shear (ecs/thread_trial.hpp)
+    nlohmann::json t;
+    for (const auto& [n, sec] : in.thread_trial) t[std::to_string(n)] = sec;
+    j["thread_trial_seconds_per_step"] = t;
+  }
   const bool have = o.values.count("strain") && !o.values.at("strain").empty();
   j["strain"] = have ? o["strain"].back() : 0.0;
   j["Iv"] = s.Iv;

@@ -30,6 +30,8 @@ struct SummaryInput {
   std::string status, error;
   std::string guard = {};  // the tripped run-time guard, if any
   int threads = 1;
+  std::map<int, double> thread_trial = {};  // auto thread count: seconds per step measured on each count
+  bool threads_measured = false;            // no thread count given: the run measured which is fastest
   int64_t neighbour_builds = 0, triangulation_builds = 0, prepare_steps = 0, flow_builds = 0;
   double flow_builds_from_strain = 0;
   int64_t flow_fallbacks = 0, flow_first_fallback_step = -1;  // factorisations accepted by a fallback (LDLt, shift)
