@@ -223,7 +223,7 @@ endif()
 
 if(DENSUS_BENCH)
   find_package(benchmark REQUIRED)
-  add_executable(densus_bench bench/bench_step.cpp bench/bench_kernels.cpp)
+  add_executable(densus_bench bench/bench_step.cpp bench/bench_kernels.cpp bench/bench_run.cpp)
   target_link_libraries(densus_bench PRIVATE densus_core benchmark::benchmark)
   target_compile_definitions(densus_bench PRIVATE DENSUS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   add_executable(densus_bench_flow bench/bench_triangulation.cpp)
