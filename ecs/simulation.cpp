@@ -153,7 +153,7 @@ SteadyState Simulation::mu_steady_state() const {
   };
   if (set_.target_mu_rel_err > 0 && !st.converged) st.converged = reached(st);
   // A coupled run is steady once the pore pressure is too: the suction of the start-up transient drains on
-  // the cell's consolidation time, after mu may look steady (docs/pore_flow.md section 6). The window then
+  // the cell's consolidation time, after mu may look steady (docs/pore_flow.md section 7). The window then
   // starts after the later of the two transients (MSER-5 on p / T_y as on mu), and the stop waits until the
   // window's mean p / T_y is within 0.02 (or twice its error) of zero.
   const auto p_it = w_.obs.values.find("pore_pressure"), ty_it = w_.obs.values.find("T_y");

@@ -172,7 +172,7 @@ void write_summary_json(const std::string& path, const SummaryInput& in) {
     j["flow_balance_violations"] = broken;
     // Whether the coupled state has relaxed over the window: the mean pore pressure against the normal
     // stress the plates carry (the suction of the start-up transient drains on the cell's consolidation
-    // time; docs/pore_flow.md section 6). Relaxed: |p| / T_y within 0.02, or within twice its error.
+    // time; docs/pore_flow.md section 7). Relaxed: |p| / T_y within 0.02, or within twice its error.
     std::vector<double> ratio;
     if (have && o.values.count("pore_pressure"))
       for (std::size_t r = 0; r < o["T_y"].size(); ++r)
