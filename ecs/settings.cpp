@@ -67,6 +67,7 @@ Settings derive_settings(const Scene& s) {
   if (const GuardReport g = guard_stiffness_number(t.contact.kn_over_r, t.normal_stress); g.tripped())
     t.warnings.push_back(g.message());
   t.progress = s.flag("output.progress");
+  t.energy_budget = s.flag("output.energy_budget");
   t.pairs_interval = s.integer("output.pairs_interval");
   if ((t.servo || t.prepare) && !(t.normal_stress > 0))
     throw SceneError(s.at("shear.normal_stress") + "must be > 0 with the servo or the confinement on");

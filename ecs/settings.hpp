@@ -38,6 +38,7 @@ struct Settings {
   double average_from = 0;
   int64_t blocks = 10, observe_interval = 200, snapshot_interval = 20000, threads = 0, pairs_interval = 0;
   bool progress = true;
+  bool energy_budget = false;  // output.energy_budget: the shear's energy books (ecs/systems/energy.cpp)
   // lubrication
   bool lubrication = false;
   LubricationParams lub;

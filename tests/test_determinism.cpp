@@ -241,7 +241,8 @@ TEST(Determinism, NonFiniteStateIsReportedAndOutputKept) {
 TEST(Determinism, MeasuredThreadCountKeepsTheBits) {
   if (tbb::info::default_concurrency() < 2) GTEST_SKIP() << "one core: no trial";
   const std::string d0 = scratch_dir("det_auto"), d1 = scratch_dir("det_auto_1");
-  const Scene s = with({"particles.count=200", "run.steps=30000", "run.observe_interval=1000"});
+  // Long enough for the trial (7 blocks of about 0.1 s) on a loaded machine.
+  const Scene s = with({"particles.count=200", "run.steps=150000", "run.observe_interval=5000"});
   const World a = run(s, d0, 0);
   const World b = run(s, d1, 1);
   expect_identical(a, b);

@@ -23,12 +23,12 @@ namespace {
 
 const char* dry =
     "[particles]\ncount = 100\nseed = 3\n[shear]\ninertial_number = 0.05\n"
-    "[run]\nsteps = 0\nobserve_interval = 500\nsnapshot_interval = 100000\n[output]\nprogress = false\n";
+    "[run]\nsteps = 0\nobserve_interval = 500\nsnapshot_interval = 100000\n[output]\nprogress = false\nenergy_budget = true\n";
 
 const char* lub =
     "[particles]\ncount = 100\nseed = 3\n[shear]\ninertial_number = 0.14\n[fluid]\nviscous_number = 0.21\n"
     "[lubrication]\npairs = \"triangulation\"\nviscoelastic = true\nrolling_prefactor = 0.15\n"
-    "[run]\nsteps = 0\nobserve_interval = 500\nsnapshot_interval = 100000\n[output]\nprogress = false\n";
+    "[run]\nsteps = 0\nobserve_interval = 500\nsnapshot_interval = 100000\n[output]\nprogress = false\nenergy_budget = true\n";
 
 std::string run(const char* text, const std::string& dir, std::initializer_list<std::string> sets,
                 Observables* obs = nullptr) {

@@ -57,12 +57,12 @@ std::vector<T> read(const fs::path& file, const std::string& path, std::vector<h
 
 const char* dry_scene =
     "[particles]\ncount = 300\nseed = 11\n[shear]\ninertial_number = 0.05\n"
-    "[run]\nobserve_interval = 50\nsnapshot_interval = 200\n[output]\nprogress = false\n";
+    "[run]\nobserve_interval = 50\nsnapshot_interval = 200\n[output]\nprogress = false\nenergy_budget = true\n";
 // The full pair model on triangulation edges: Maxwell states and edges must carry over too.
 const char* lub_scene =
     "[particles]\ncount = 200\nseed = 5\n[shear]\ninertial_number = 0.05\n[fluid]\nviscous_number = 0.2\n"
     "[lubrication]\npairs = \"triangulation\"\n"
-    "[run]\nobserve_interval = 50\nsnapshot_interval = 200\n[output]\nprogress = false\n";
+    "[run]\nobserve_interval = 50\nsnapshot_interval = 200\n[output]\nprogress = false\nenergy_budget = true\n";
 
 // Run A to 2n on 2 threads; run B to n on 1 thread and restart it to 2n on 2 threads: every particle frame
 // of the restarted run equals A's at the same step, bit for bit.

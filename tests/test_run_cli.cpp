@@ -150,7 +150,7 @@ struct Child {
 
 const char* dry_scene =
     "[particles]\ncount = 300\nseed = 11\n[shear]\ninertial_number = 0.05\n"
-    "[run]\nobserve_interval = 50\nsnapshot_interval = 100\n[output]\nprogress = false\n";
+    "[run]\nobserve_interval = 50\nsnapshot_interval = 100\n[output]\nprogress = false\nenergy_budget = true\n";
 
 }  // namespace
 

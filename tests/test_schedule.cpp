@@ -15,11 +15,16 @@ Settings settings_of(const char* text) { return derive_settings(load_scene_text(
 TEST(Schedule, SceneChoosesTheSystemsInPipelineOrder) {
   const Settings dry = settings_of("[particles]\ncount = 10\n");
   EXPECT_EQ(Schedule::build(dry).names(), (std::vector<std::string>{"neighbours", "contact", "gather", "plates",
-                                                                    "integrate", "energy", "guards", "observe",
-                                                                    "snapshot"}));
+                                                                    "integrate", "guards", "observe", "snapshot"}));
   const Settings lub =
       settings_of("[particles]\ncount = 10\n[fluid]\nviscosity = 1.0\n[output]\npairs_interval = 10\n");
   EXPECT_EQ(Schedule::build(lub).names(),
+            (std::vector<std::string>{"neighbours", "contact", "lubrication", "gather", "pair_rows", "plates",
+                                      "integrate", "guards", "observe", "pair_export", "snapshot"}));
+  // The energy books are a diagnostic the scene asks for (output.energy_budget).
+  const Settings books = settings_of(
+      "[particles]\ncount = 10\n[fluid]\nviscosity = 1.0\n[output]\npairs_interval = 10\nenergy_budget = true\n");
+  EXPECT_EQ(Schedule::build(books).names(),
             (std::vector<std::string>{"neighbours", "contact", "lubrication", "gather", "pair_rows", "plates",
                                       "energy_pre", "integrate", "energy", "guards", "observe", "pair_export",
                                       "snapshot"}));

@@ -162,6 +162,10 @@ const std::vector<KeySpec>& scene_schema() {
        "implicit: a step whose solve needs more iterations stops the run"},
       {"output.pairs_interval", K::integer, "0", 0, big, "steps", "per-pair microstructure export (0: off)"},
       {"output.progress", K::boolean, "true", 0, 0, "", "progress lines (strain, steps/s, ETA) on stderr"},
+      {"output.energy_budget", K::boolean, "false", 0, 0, "",
+       "the shear's energy books every step (work of the plates, slip and film dissipation, kinetic and elastic "
+       "energy, their residual: observables energy_* and summary.json); a diagnostic that costs about 6 % of a "
+       "dry step and 17 % of a lubricated one at N = 1000 (bench/results/performance.md)"},
   };
   return schema;
 }

@@ -52,9 +52,10 @@ double elastic_energy(const Context& c) {
          wall_elastic_energy(par, w.p.radius, w.p.body, w.walls);
 }
 
-// The budget is kept in the plate cell only (see the top of this file).
-bool plate_cell(const Settings& s) { return !s.lees_edwards; }
-bool lubricated_plate_cell(const Settings& s) { return s.lubrication && !s.lees_edwards; }
+// The budget is kept in the plate cell only (see the top of this file), when the scene asks for it
+// (output.energy_budget: a diagnostic, not part of the dynamics).
+bool plate_cell(const Settings& s) { return s.energy_budget && !s.lees_edwards; }
+bool lubricated_plate_cell(const Settings& s) { return s.energy_budget && s.lubrication && !s.lees_edwards; }
 
 }  // namespace
 
