@@ -177,11 +177,14 @@ if(DENSUS_TESTS)
     set_tests_properties(tsan_catches_a_race PROPERTIES PASS_REGULAR_EXPRESSION "ThreadSanitizer: data race"
                          ENVIRONMENT "TSAN_OPTIONS=halt_on_error=0:exitcode=0")
   endif()
-  # tools/analysis: Debian's python3 (numpy, h5py, matplotlib), synthetic pair sets.
+  # The analysis package tools/python/densus_analysis with Debian's python3 (numpy, h5py, matplotlib): synthetic
+  # data with known answers, and two 200-sphere runs of this densus against which the row stress, block averages
+  # and stopping rule must agree with the C++ (tests/test_against_densus.py).
   add_test(NAME analysis_python
-           COMMAND /usr/bin/python3 -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/tools/analysis/tests
-                   -t ${CMAKE_CURRENT_SOURCE_DIR}/tools/analysis/tests)
-  set_tests_properties(analysis_python PROPERTIES TIMEOUT 120 ENVIRONMENT MPLBACKEND=Agg)
+           COMMAND /usr/bin/python3 -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/tools/python/tests
+                   -t ${CMAKE_CURRENT_SOURCE_DIR}/tools/python/tests)
+  set_tests_properties(analysis_python PROPERTIES TIMEOUT 120
+                       ENVIRONMENT "MPLBACKEND=Agg;DENSUS=$<TARGET_FILE:densus>")
   # tools/reproduce: the rerun rules with a stand-in binary, and the quick paper workflow's plan (-n).
   add_test(NAME reproduce_workflow
            COMMAND /usr/bin/python3 -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/tests/reproduce

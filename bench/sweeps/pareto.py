@@ -9,7 +9,7 @@ with the Pareto front.
 RUNS.json: {"reference": {"0.02": DIR, "0.2": DIR}, "cost": {"0.02": DIR, ...} (runs with cpu_seconds, the
 default settings), "points": [{"iv": "0.02", "family": "dt factor", "label": "0.1", "dir": DIR}, ...],
 "series": {"0.02": [DIR, ...]} (default-settings runs whose observables give the window and stopping-rule
-points)}. Window and stopping-rule points are replays of the observed mu series (bench/sweeps/steady.py is the
+points)}. Window and stopping-rule points are replays of the observed mu series (densus_analysis.steady, the
 C++ rule); their error is the RMS over the series of |estimate - reference|.
 CPU cost of a run without cpu_seconds (older runs, wall time on a loaded machine): its steps
 per unit strain times its step cost in contact-kernel passes (wall / time_contact of the same run, which the
@@ -20,15 +20,14 @@ import math
 import os
 import sys
 
-import h5py
 import matplotlib
 import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import steady  # noqa: E402
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "python"))
+from densus_analysis import Run, steady  # noqa: E402
 
 
 def summary(d):
@@ -38,14 +37,12 @@ def summary(d):
 
 def series(d):
     """strain, mu (the fluid's own viscous part taken out, to compare with references without it), phi_bulk."""
-    with h5py.File(os.path.join(d, "run.h5"), "r") as f:
-        o = f["observables"]
-        strain = o["strain/value"][:]
-        mu = o["mu/value"][:]
-        if "sigma_xy_fluid_viscous" in o:
-            ty = o["T_y/value"][:]
-            mu = np.where(ty != 0, mu - o["sigma_xy_fluid_viscous/value"][:] / np.where(ty != 0, ty, 1), 0.0)
-        return strain, mu, o["phi_bulk/value"][:]
+    o = Run(d).observables(["strain", "mu", "T_y", "sigma_xy_fluid_viscous", "phi_bulk"])
+    strain, mu = o["strain"], o["mu"]
+    if "sigma_xy_fluid_viscous" in o:
+        ty = o["T_y"]
+        mu = np.where(ty != 0, mu - o["sigma_xy_fluid_viscous"] / np.where(ty != 0, ty, 1), 0.0)
+    return strain, mu, o["phi_bulk"]
 
 
 def per_strain_cost(d, calib):
@@ -96,7 +93,8 @@ def main(spec_path, fig):
                 for strain, mu, phi in runs:
                     a = 2.0
                     if kind == "MSER":
-                        start, ok = steady.mser5(mu)
+                        start, ok = steady.mser5(mu[1:])  # the row before the shear left out, as the run does
+                        start += 1
                         if not ok:
                             continue
                         a = strain[start]
@@ -114,10 +112,10 @@ def main(spec_path, fig):
         for rel in (0.03, 0.02, 0.015, 0.01, 0.007):
             e_mu, e_phi, cost = [], [], []
             for strain, mu, phi in runs:
-                n = steady.stop_index(mu, rel=rel)
+                n = steady.stop_index(mu, rel=rel, first=50, strain=strain)
                 if n is None:
                     continue
-                st = steady.steady_state(mu[:n], rel=rel)
+                st = steady.steady_state(mu[:n], rel=rel, strain=strain[:n])
                 e_mu.append(st["mean"] - mu_ref)
                 e_phi.append(float(np.mean(phi[st["start"]:n])) - phi_ref)
                 cost.append(strain[n - 1] * c0)

@@ -4,7 +4,7 @@ import json
 
 import numpy as np
 
-from sectors import LABELS, QUANTITIES
+from .sectors import LABELS, QUANTITIES
 
 PANELS = ("P", "h_2a", "vn", "vs", "sxy_lub", "sxy_contact")
 

@@ -1,5 +1,6 @@
-"""Sector distributions on synthetic pair sets with known answers (run by ctest: analysis_python)."""
+"""Sector distributions on synthetic pair sets with known answers (ctest: analysis_python)."""
 import os
+import subprocess
 import sys
 import tempfile
 import unittest
@@ -9,8 +10,8 @@ import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
-import pairs  # noqa: E402
-import sectors  # noqa: E402
+from densus_analysis import pairs  # noqa: E402
+from densus_analysis import sectors  # noqa: E402
 
 V, NS, TY, RATE, A = 2.0, 100, 750.0, 1.5, 0.025
 
@@ -138,6 +139,25 @@ class MeanShear(unittest.TestCase):
         self.assertGreater(r["vs"][90], 0.5)  # positive near pi/2 as in the paper's figure
 
 
+class NormalForce(unittest.TestCase):
+    def test_cosine_force_distribution(self):
+        """One contact at each sector centre with f_n = f0 (1 + b cos 2(theta - theta0)), pushing the spheres
+        apart (f on i = -f_n n): the sector means over the overall mean are 1 + b cos 2(theta - theta0)."""
+        width = np.radians(10)
+        c = sectors.centres(width)
+        n = np.stack([np.cos(c), np.sin(c), np.zeros_like(c)], 1)
+        fn = 3.0 * (1 + 0.4 * np.cos(2 * (c - np.radians(135))))
+        r = sectors.frame_sectors(frame(n, force=-fn[:, None] * n), width)
+        np.testing.assert_allclose(r["fn"], fn / fn.mean(), rtol=1e-13)
+        np.testing.assert_allclose(fn.mean(), 3.0, rtol=1e-13)  # the cosine averages out over the sectors
+        # a sector without contact has no mean; lubrication-only rows do not count
+        contact = np.ones(len(c), bool)
+        contact[4] = False
+        r = sectors.frame_sectors(frame(n, force=-fn[:, None] * n, contact=contact), width)
+        self.assertTrue(np.isnan(r["fn"][4]))
+        np.testing.assert_allclose(np.delete(r["fn"], 4), np.delete(fn, 4) / np.delete(fn, 4).mean(), rtol=1e-13)
+
+
 def write_run(path, frames_data, spheres=NS, normal_stress=TY, average_from=0.1):
     """A minimal run.h5 in the current densus layout (docs/pairs-format.md)."""
     with h5py.File(path, "w") as f:
@@ -207,26 +227,28 @@ class RunFile(unittest.TestCase):
             self.assertEqual(r["count"][3], 2)  # both rows land in the 90-120 deg sector
 
     def test_cli_writes_table_and_figures(self):
-        import importlib.machinery
-        import importlib.util
-        script = os.path.join(os.path.dirname(HERE), "distributions")
-        loader = importlib.machinery.SourceFileLoader("distributions_cli", script)
-        spec = importlib.util.spec_from_loader("distributions_cli", loader)
-        cli = importlib.util.module_from_spec(spec)
-        loader.exec_module(cli)
+        from densus_analysis import distributions
         rng = np.random.default_rng(5)
         with tempfile.TemporaryDirectory() as d:
             n = isotropic(50, rng)
             n /= np.linalg.norm(n, axis=1)[:, None]
             path = os.path.join(d, "run.h5")
             write_run(path, [(10, n, 1.0), (20, n, 2.0)])
-            self.assertEqual(cli.main([path, "--out", d, "--width", "20", "--labels", "synthetic"]), 0)
+            self.assertEqual(distributions.main([path, "--out", d, "--width", "20", "--labels", "synthetic"]), 0)
             for name in ("distributions.csv", "distributions.json", "distributions_cartesian.png",
                          "distributions_polar.png"):
                 self.assertGreater(os.path.getsize(os.path.join(d, name)), 100, name)
             with open(os.path.join(d, "distributions.csv")) as f:
                 rows = f.read().splitlines()
             self.assertEqual(len(rows), 1 + 9)
+            # the launcher the workflow calls (tools/analysis/distributions) runs the same main
+            launcher = os.path.join(os.path.dirname(os.path.dirname(HERE)), "analysis", "distributions")
+            out = os.path.join(d, "launched")
+            r = subprocess.run([launcher, path, "--out", out, "--width", "20", "--labels", "synthetic", "--plot", "none"],
+                               capture_output=True, text=True)
+            self.assertEqual(r.returncode, 0, r.stderr)
+            with open(os.path.join(out, "distributions.csv")) as f:
+                self.assertEqual(f.read().splitlines(), rows)
 
 
 if __name__ == "__main__":

@@ -24,10 +24,14 @@ Per sector (the paper's definitions, normalised as its figure):
   (pi/4, 3pi/4), largest at pi/2, the sign of the paper's figure.
 - sigma_xy^part / T_y = (1 / (V dS T_y)) sum_sector f_x l_y, f the force on i of that part (contact,
   normal lubrication, shear lubrication) and l = x_j - x_i; T_y the scene's normal stress.
+- f_n / <f_n>: the mean normal contact force of the sector's contacts, f_n = -f_contact . n (compressive
+  positive: the contact force on i points from j to i), over its mean over every contact of the frame; the
+  angular distribution of the contact forces (Rothenburg & Bathurst, Geotechnique 39 (1989) 601: 1 +
+  a_n cos 2(theta - theta_n)). NaN where a sector has no contact.
 """
 import numpy as np
 
-QUANTITIES = ("P", "h_2a", "vn", "vs", "sxy_contact", "sxy_lub_normal", "sxy_lub_shear")
+QUANTITIES = ("P", "h_2a", "vn", "vs", "sxy_contact", "sxy_lub_normal", "sxy_lub_shear", "fn")
 LABELS = {
     "P": r"$P(\theta)$",
     "h_2a": r"$\overline{h}/2a$",
@@ -36,6 +40,7 @@ LABELS = {
     "sxy_contact": r"$\sigma^C_{xy}(\theta)/T_y$",
     "sxy_lub_normal": r"$\sigma^{L,n}_{xy}(\theta)/T_y$",
     "sxy_lub_shear": r"$\sigma^{L,s}_{xy}(\theta)/T_y$",
+    "fn": r"$\overline{f_n}(\theta)/\langle f_n\rangle$",
 }
 STRESS_PARTS = {"sxy_contact": "contact", "sxy_lub_normal": "lub_normal", "sxy_lub_shear": "lub_shear"}
 
@@ -96,6 +101,15 @@ def frame_sectors(fr, width, band=None):
             continue
         w = f[:, 0] * fr.branch[:, 1]
         out[q] = np.bincount(k, weights=w, minlength=n + 1)[:n] / (fr.volume * dS * fr.normal_stress)
+    fc = fr.forces.get("contact")
+    with np.errstate(invalid="ignore", divide="ignore"):
+        if fc is None:
+            out["fn"] = np.full(n, np.nan)
+        else:
+            c = fr.contact.astype(float)
+            fn = -(fc * fr.normal).sum(1) * c
+            mean_all = fn.sum() / c.sum() if c.sum() > 0 else np.nan
+            out["fn"] = np.bincount(k, weights=fn, minlength=n + 1)[:n] / contacts / mean_all
     out["count"] = count
     out["dS"] = dS
     return out
