@@ -13,6 +13,7 @@ JITTER (default 1e-3) displaces every centre by a uniform random vector of up to
 vertices), which the regular triangulation splits arbitrarily.
 """
 import json
+import os
 import sys
 
 import numpy as np
@@ -58,13 +59,11 @@ def lattice(kind, phi, nx, ny, jitter):
 def main(argv):
     kind = argv[1]
     if kind == "random":
-        import h5py
+        sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "python"))
+        from densus_analysis import Run
 
-        with h5py.File(argv[2], "r") as f:
-            pos = f["particles/grains/position/value"][0]
-            rad = f["particles/grains/radius/value"][0]
-            box = tuple(float(x) for x in f["particles/grains/box/edges/value"][0])
-        write(argv[3], pos, rad, box)
+        fr = Run(argv[2]).frame(0)
+        write(argv[3], fr["position"], fr["radius"], tuple(float(x) for x in fr.box))
     elif kind in ("sc", "fcc"):
         phi, nx, ny, out = float(argv[2]), int(argv[3]), int(argv[4]), argv[5]
         jitter = float(argv[6]) if len(argv) > 6 else 1e-3

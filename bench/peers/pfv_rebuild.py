@@ -4,16 +4,18 @@ peak T_x/T_y (running mean of 5 observation rows) and its strain, the minimum of
 phi at the end, RMS differences of the T_x/T_y and pore-pressure curves against the first run, network
 builds per unit strain and CPU per step. Usage: pfv_rebuild.py OUT RUN [RUN ...]"""
 import json
+import os
 import sys
 
-import h5py
 import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "python"))
+from densus_analysis import Run  # noqa: E402
 
 
 def series(path):
-    with h5py.File(path, "r") as f:
-        o = f["observables"]
-        return {n: o[n]["value"][1:] for n in ("strain", "T_x", "T_y", "phi", "pore_pressure", "pore_pressure_bottom")}
+    return dict(Run(path).observables(("strain", "T_x", "T_y", "phi", "pore_pressure", "pore_pressure_bottom"),
+                                      skip_first=True))
 
 
 def smooth(x, n=5):

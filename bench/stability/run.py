@@ -22,12 +22,14 @@ import json
 import math
 import os
 import subprocess
+import sys
 import time
 
-import h5py
 import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(ROOT, "tools", "python"))
+from densus_analysis import Run  # noqa: E402
 HERE = os.path.join(ROOT, "bench", "stability")
 FIG = os.path.join(ROOT, "bench", "figures", "stability_map.png")
 SCENES = {"dry": "shear_dry.toml", "lub": "shear_lub.toml", "pfv": "shear_pfv.toml"}
@@ -48,13 +50,11 @@ def sets(d):
     return out
 
 
-def overlaps(f, roughness):
+def overlaps(run, roughness):
     """Largest contact compression (eps - h)/a over sphere pairs and sphere-plate pairs in the last frame."""
-    g = f["particles/grains"]
-    x = g["position/value"][-1]
-    r = g["radius/value"][-1]
-    body = g["body/value"][-1]
-    L, H, Lz = g["box/edges/value"][-1]
+    fr = run.frame(-1)
+    x, r, body = fr["position"], fr["radius"], fr["body"]
+    L, H, Lz = fr.box
     d = x[:, None, :] - x[None, :, :]
     d[..., 0] -= L * np.round(d[..., 0] / L)
     d[..., 2] -= Lz * np.round(d[..., 2] / Lz)
@@ -64,23 +64,24 @@ def overlaps(f, roughness):
     iu = np.triu_indices(len(r), 1)
     rel = (roughness * a - h)[iu] / a[iu]
     worst = float(np.nanmax(rel)) if rel.size else float("nan")
-    plates = f["restart/plates"][:]
+    with run.file() as f:
+        plates = f["restart/plates"][:]
     free = body == 0
     yb, yt = plates[0, 0], plates[1, 0]
     for gap in (x[free, 1] - r[free] - yb, yt - x[free, 1] - r[free]):
         worst = max(worst, float(np.nanmax((roughness * r[free] - gap) / r[free])))
-    finite = all(np.all(np.isfinite(g[k]["value"][-1])) for k in ("position", "velocity", "angular_velocity"))
-    return worst, finite, r, body
+    finite = all(np.all(np.isfinite(fr[k])) for k in ("position", "velocity", "angular_velocity"))
+    return worst, finite, r, body, H
 
 
-def kinetic_ratio(f, summary, rho, kn_over_r, r, body):
+def kinetic_ratio(run, summary, rho, kn_over_r, r, body, H):
     """Peak kinetic energy over E_ref = 1/2 M (V^2 + T_y/rho) + 3 N (T_y (2a)^2)^2 / (2 k_n) (guards.hpp)."""
-    obs = f["observables"]
-    ke = obs["kinetic_energy/value"][:] if "kinetic_energy" in obs else np.array([np.nan])
+    obs = run.observables(["kinetic_energy"])
+    ke = obs["kinetic_energy"] if "kinetic_energy" in obs else np.array([np.nan])
     free = body == 0
     M = float((4 / 3 * math.pi * r[free] ** 3 * rho).sum())
     a = float(r.mean())
-    H = float(f["particles/grains/box/edges/value"][-1][1])
+    H = float(H)
     V = float(summary.get("shear_rate") or 0) * H
     T = float(summary.get("normal_stress") or 0)
     fc = T * 4 * a * a
@@ -147,11 +148,11 @@ def case(out, family, label, value, base_sets, over, rho=2500.0):
     h5 = os.path.join(d, "run.h5")
     if os.path.exists(h5) and summary:
         try:
-            with h5py.File(h5, "r") as f:
-                rough = float(all_sets.get("contact.roughness", 0.035))
-                worst, finite, r, body = overlaps(f, rough)
-                row.update(max_overlap=round(worst, 5), finite=bool(finite),
-                           ke_over_ref=round(kinetic_ratio(f, summary, rho, 5e5, r, body), 6))
+            run = Run(h5)
+            rough = float(all_sets.get("contact.roughness", 0.035))
+            worst, finite, r, body, H = overlaps(run, rough)
+            row.update(max_overlap=round(worst, 5), finite=bool(finite),
+                       ke_over_ref=round(kinetic_ratio(run, summary, rho, 5e5, r, body, H), 6))
         except (KeyError, OSError, IndexError) as e:
             row["error"] += f" [run.h5 unreadable: {e}]"
     T = float(all_sets.get("shear.normal_stress", 750))

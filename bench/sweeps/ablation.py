@@ -13,14 +13,16 @@ the lubrication force on glued sphere k is the sum of f_lub_* over its sphere ro
 i or j; its holding row has branch l to the plate plane), mean +- standard error over frames. The split
 in % of mu attributes that part to lubrication (normal and shear separately)."""
 import json
+import os
 import pathlib
 import re
 import sys
 
-import h5py
 import numpy as np
 
-MU1, MU2, I0, PHIM = 0.32, 0.7, 0.005, 0.585
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "python"))
+from densus_analysis import Run, block_average, boyer  # noqa: E402
+
 ORDER = ["ref", "dt_quarter", "stiff", "rough_half", "rough_double", "cutoff1.5", "rolling1.5", "floor0.1",
          "shift", "maxwell_off", "N4000"]
 LABEL = {"ref": "reference", "dt_quarter": "dt / 4", "stiff": "k_n x 4.5", "rough_half": "eps / 2",
@@ -28,35 +30,28 @@ LABEL = {"ref": "reference", "dt_quarter": "dt / 4", "stiff": "k_n x 4.5", "roug
          "floor0.1": "gap_floor 0.1", "shift": "shift reg.", "maxwell_off": "no Maxwell film", "N4000": "N = 4000"}
 
 
-def boyer(iv):
-    muc = MU1 + (MU2 - MU1) / (1 + I0 / iv)
-    muh = iv + 2.5 * PHIM * np.sqrt(iv)
-    return muc + muh, muc, muh, PHIM / (1 + np.sqrt(iv))
+def law(iv):
+    """Boyer's mu, its contact and hydrodynamic parts, and phi."""
+    return boyer.mu(iv), boyer.mu_contact(iv), boyer.mu_hydro(iv), boyer.phi(iv)
 
 
 def block(strain, x, start, blocks=10):
-    v = x[strain >= start]
-    per = len(v) // blocks
-    m = np.array([v[k * per:(k + 1) * per].mean() for k in range(blocks)])
-    return m.mean(), m.std(ddof=1) / np.sqrt(blocks)
+    """summary.json's block average of x over strain >= start: (mean, standard error)."""
+    return block_average(strain, x, start, blocks)[:2]
 
 
-def glued(f, start, Ty):
+def glued(run, start, Ty):
     """Per /pairs frame in the window: sigma_xy held by the glued rows against lubrication, / T_y."""
     dn, ds = [], []
-    for name in sorted(f.get("pairs", {})):
-        g = f["pairs"][name]
-        if g.attrs["strain"] < start:
-            continue
-        Lx, H, Lz = np.asarray(g.attrs["box_edges"], dtype=float)
-        V = Lx * H * Lz
-        id_i, id_j, body, br = g["id_i"][:], g["id_j"][:], g["body"][:], g["branch"][:]
+    for g in run.pairs_frames(from_strain=start):
+        V = g.volume
+        id_i, id_j, body, br = g["id_i"], g["id_j"], g["body"], g["branch"]
         sph = id_j >= 0
         held = (id_j < 0) & (body > 0)
         n = int(max(id_i.max(), id_j.max())) + 1
         out = []
         for col in ("f_lub_normal", "f_lub_shear"):
-            fl = g[col][:]
+            fl = g[col]
             on = np.zeros((n, 3))
             np.add.at(on, id_i[sph], fl[sph])
             np.add.at(on, id_j[sph], -fl[sph])
@@ -76,19 +71,14 @@ def by_gap(path, start, Ty):
     """sigma_xy of normal and shear lubrication (/ T_y) and pairs per sphere, per h/a bin, from the sphere
     rows of the /pairs frames in the window (mean over frames)."""
     acc, cnt, nf = np.zeros((2, len(GAPS) - 1)), np.zeros(len(GAPS) - 1), 0
-    with h5py.File(path, "r") as f:
-        for name in sorted(f.get("pairs", {})):
-            g = f["pairs"][name]
-            if g.attrs["strain"] < start:
-                continue
-            Lx, H, Lz = np.asarray(g.attrs["box_edges"], dtype=float)
-            sph = g["id_j"][:] >= 0
-            br, gap = g["branch"][:][sph], g["gap"][:][sph]
-            h_a = gap / ((np.linalg.norm(br, axis=1) - gap) / 2)
-            for q, col in enumerate(("f_lub_normal", "f_lub_shear")):
-                acc[q] += np.histogram(h_a, GAPS, weights=g[col][:][sph][:, 0] * br[:, 1] / (Lx * H * Lz * Ty))[0]
-            cnt += np.histogram(h_a, GAPS)[0]
-            nf += 1
+    for g in Run(path).pairs_frames(from_strain=start):
+        sph = g.spheres
+        br, gap = g["branch"][sph], g["gap"][sph]
+        h_a = gap / ((np.linalg.norm(br, axis=1) - gap) / 2)
+        for q, col in enumerate(("f_lub_normal", "f_lub_shear")):
+            acc[q] += np.histogram(h_a, GAPS, weights=g[col][sph][:, 0] * br[:, 1] / (g.volume * Ty))[0]
+        cnt += np.histogram(h_a, GAPS)[0]
+        nf += 1
     return acc / nf, cnt / nf
 
 
@@ -103,13 +93,12 @@ def load(out):
         if j.get("status") != "ok" or j.get("mu") is None:
             continue
         r = dict(name=m.group(1), Iv=j["Iv"], j=j, dir_iv=m.group(2))
-        with h5py.File(d / "run.h5", "r") as f:
-            o = f["observables"]
-            st = o["strain/value"][:]
-            a = j["average_from_strain"]
-            for p in ("contact", "lub_normal", "lub_shear", "inertial"):
-                r[p] = block(st, o[f"sigma_xy_{p}/value"][:] / j["normal_stress"], a)
-            r["glued"] = glued(f, a, j["normal_stress"])
+        run = Run(d)
+        o = run.observables()
+        a = j["average_from_strain"]
+        for p in ("contact", "lub_normal", "lub_shear", "inertial"):
+            r[p] = block(o["strain"], o[f"sigma_xy_{p}"] / j["normal_stress"], a)
+        r["glued"] = glued(run, a, j["normal_stress"])
         rows.append(r)
     return rows
 
@@ -126,7 +115,7 @@ def table(rows):
         sub = sorted((r for r in rows if abs(r["Iv"] - iv) < 1e-9),
                      key=lambda r: ORDER.index(r["name"]) if r["name"] in ORDER else 99)
         ref = next((r for r in sub if r["name"] == "ref"), None)
-        muB, mucB, muhB, phiB = boyer(iv)
+        muB, mucB, muhB, phiB = law(iv)
         for r in sub:
             j = r["j"]
             dmu = "-" if ref is None or r is ref else pm(j["mu"] - ref["j"]["mu"], np.hypot(j["mu_err"], ref["j"]["mu_err"]))
@@ -177,7 +166,7 @@ def figure(rows, path):
     for k, iv in enumerate(ivs):
         sub = sorted((r for r in rows if abs(r["Iv"] - iv) < 1e-9),
                      key=lambda r: ORDER.index(r["name"]) if r["name"] in ORDER else 99)
-        muB, mucB, muhB, phiB = boyer(iv)
+        muB, mucB, muhB, phiB = law(iv)
         x = np.arange(len(sub))
         lab = [LABEL.get(r["name"], r["name"]) for r in sub]
         c = np.array([r["contact"][0] for r in sub])

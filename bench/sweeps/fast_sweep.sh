@@ -18,7 +18,10 @@ cap=${4:-8}
 bin=${DENSUS:-build/densus}
 mkdir -p "$out"
 # The plate gap of a run.h5's last frame (the one particles.file reads).
-gap() { /usr/bin/python3 -c "import h5py, sys; print(repr(float(h5py.File(sys.argv[1], 'r')['particles/grains/box/edges/value'][-1][1])))" "$1"; }
+gap() {
+  PYTHONPATH=tools/python /usr/bin/python3 -c \
+    "import sys; from densus_analysis import Run; print(repr(float(Run(sys.argv[1]).frame(-1).box[1])))" "$1"
+}
 # The plates move at V = gammadot H_0 from the start of the shear on (H_0 the gap then; bench/RESULTS.md "The Iv
 # actually run"): a point continued from a dilated state (gap H) gets shear.shear_rate = gammadot H_0 / H and the
 # viscosity of its Iv at gammadot, so its plates, viscosity and stress are those of a run from the packing.

@@ -12,27 +12,25 @@ import json
 import os
 import sys
 
-import h5py
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "reproduce"))
-from rheology import boyer_mu, boyer_phi  # noqa: E402
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "python"))
+from densus_analysis import Run, boyer  # noqa: E402
 
 
 def iv_run(d):
     s = json.load(open(os.path.join(d, "summary.json")))
     if s.get("Iv_run") is not None:
         return s, s["Iv_run"]
-    with h5py.File(os.path.join(d, "run.h5"), "r") as f:
-        o = f["observables"]
-        strain = o["strain"]["value"][:]
-        w = strain >= s["average_from_strain"]
-        if "window_strain" in s:
-            w &= strain <= s["window_strain"][1]
-        if "sigma_xy_fluid_viscous" in o:
-            return s, float(np.mean(o["sigma_xy_fluid_viscous"]["value"][:][w])) / s["normal_stress"]
-        H = o["H"]["value"][:]
-        return s, s["Iv"] * float(np.mean(H[0] / H[w]))
+    o = Run(d).observables(["strain", "sigma_xy_fluid_viscous", "H"])
+    strain = o["strain"]
+    w = strain >= s["average_from_strain"]
+    if "window_strain" in s:
+        w &= strain <= s["window_strain"][1]
+    if "sigma_xy_fluid_viscous" in o:
+        return s, float(np.mean(o["sigma_xy_fluid_viscous"][w])) / s["normal_stress"]
+    H = o["H"]
+    return s, s["Iv"] * float(np.mean(H[0] / H[w]))
 
 
 def main(dirs):
@@ -44,9 +42,9 @@ def main(dirs):
         iv, mu, pb = s["Iv"], s["mu"], s["phi_bulk"]
         row = [os.path.basename(d.rstrip("/")), f"{iv:.3g}", f"{ivr:.3g}", f"{ivr / iv:.3f}", f"{mu:.3f}"]
         for x in (iv, ivr):
-            row += [f"{boyer_mu(x):.3f}", f"{100 * (mu / boyer_mu(x) - 1):+.1f} %"]
+            row += [f"{boyer.mu(x):.3f}", f"{100 * (mu / boyer.mu(x) - 1):+.1f} %"]
         for x in (iv, ivr):
-            row += [f"{boyer_phi(x):.4f}", f"{pb - boyer_phi(x):+.4f}"]
+            row += [f"{boyer.phi(x):.4f}", f"{pb - boyer.phi(x):+.4f}"]
         print("| " + " | ".join(row[:5] + row[5:9] + [f"{pb:.4f}"] + row[9:]) + " |")
 
 

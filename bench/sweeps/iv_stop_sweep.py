@@ -19,7 +19,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "reproduce"))
-import rheology as R  # noqa: E402
+import rheology as R  # noqa: E402  (the sweep CSV readers)
+from densus_analysis import boyer  # noqa: E402  (on the path that rheology puts it on)
 
 
 def main():
@@ -38,7 +39,7 @@ def main():
         iv = n(r, "Iv")
         mu, err, mv = n(r, "mu"), n(r, "mu_err"), n(r, "mu_fluid_viscous")
         mv = 0.0 if math.isnan(mv) else mv
-        mub, phib = float(R.boyer_mu(iv)), float(R.boyer_phi(iv))
+        mub, phib = boyer.mu(iv), boyer.phi(iv)
         parts = [n(r, k) for k in ("mu_contact", "mu_lub_normal", "mu_lub_shear")] + [mv]
         tot = sum(parts)
         split = " / ".join(f"{100 * x / tot:.0f}" for x in parts)
@@ -68,8 +69,8 @@ def main():
     iv = np.array([n(r, "Iv") for r in rows])
     f, ax = plt.subplots(1, 2, figsize=(10, 4))
     x = np.logspace(np.log10(0.003), np.log10(0.6), 200)
-    ax[0].plot(x, R.boyer_mu(x), "k-", lw=1, label="Boyer et al. 2011")
-    ax[0].fill_between(x, 0.9 * R.boyer_mu(x), 1.1 * R.boyer_mu(x), color="0.9")
+    ax[0].plot(x, boyer.mu(x), "k-", lw=1, label="Boyer et al. 2011")
+    ax[0].fill_between(x, 0.9 * boyer.mu(x), 1.1 * boyer.mu(x), color="0.9")
     mv = np.array([0.0 if math.isnan(n(r, "mu_fluid_viscous")) else n(r, "mu_fluid_viscous") for r in rows])
     mu = np.array([n(r, "mu") for r in rows])
     ax[0].errorbar(iv, mu, yerr=[n(r, "mu_err") for r in rows], fmt="o", ms=4, capsize=2,
@@ -79,8 +80,8 @@ def main():
     ax[0].set_xlabel("$I_v$")
     ax[0].set_ylabel(r"$\mu$")
     ax[0].legend(fontsize=8)
-    ax[1].plot(x, R.boyer_phi(x), "k-", lw=1, label="Boyer et al. 2011")
-    ax[1].fill_between(x, R.boyer_phi(x) - 0.02, R.boyer_phi(x) + 0.02, color="0.9")
+    ax[1].plot(x, boyer.phi(x), "k-", lw=1, label="Boyer et al. 2011")
+    ax[1].fill_between(x, boyer.phi(x) - 0.02, boyer.phi(x) + 0.02, color="0.9")
     ax[1].plot(iv, [n(r, "phi") for r in rows], "o", ms=4, label="phi (cell)")
     ax[1].plot(iv, [n(r, "phi_bulk") for r in rows], "s", ms=4, label="phi_bulk")
     ax[1].set_xscale("log")

@@ -13,45 +13,44 @@ wall speed V = gammadot H_0 of the start of shear, so the shear rate run is V/<H
 the packing dilates: its ratio (the slope of strain against time over the window) and the I and Iv it
 gives are a column, with mu_B at that Iv beside the nominal."""
 import json
+import os
 import pathlib
 import sys
 
-import h5py
 import numpy as np
 
-MU1, MU2, I0, PHIM = 0.32, 0.7, 0.005, 0.585
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "python"))
+from densus_analysis import Run, block_average, boyer  # noqa: E402
+
 PARTS = ["contact", "lub_normal", "lub_shear", "inertial"]
 
 
-def boyer(iv):
+def law(iv):
+    """Boyer's mu and phi at Iv (NaN for the dry runs, Iv = 0)."""
     if iv <= 0:
         return float("nan"), float("nan")
-    return MU1 + (MU2 - MU1) / (1 + I0 / iv) + iv + 2.5 * PHIM * np.sqrt(iv), PHIM / (1 + np.sqrt(iv))
+    return boyer.mu(iv), boyer.phi(iv)
 
 
 def block(strain, x, start, blocks=10):
-    v = x[strain >= start]
-    per = len(v) // blocks
-    m = np.array([v[k * per:(k + 1) * per].mean() for k in range(blocks)])
-    return m.mean(), m.std(ddof=1) / np.sqrt(blocks)
+    """summary.json's block average of x over strain >= start: (mean, standard error)."""
+    return block_average(strain, x, start, blocks)[:2]
 
 
 def row(name, d):
     d = pathlib.Path(d)
     j = json.loads((d / "summary.json").read_text())
     a = j["average_from_strain"]
-    with h5py.File(d / "run.h5", "r") as f:
-        o = f["observables"]
-        st = o["strain/value"][:]
-        t = o["strain/time"][:]
-        w = st >= a
-        ratio = np.polyfit(t[w], st[w], 1)[0] / j["shear_rate"]  # the shear rate V/H actually run, / nominal
-        r = {"name": name, "iv": j["Iv"], "mu": (j["mu"], j["mu_err"]), "phi": (j["phi"], j["phi_err"]),
-             "phi_bulk": (j["phi_bulk"], j["phi_bulk_err"]), "Ty": block(st, o["T_y/value"][:], a),
-             "H": block(st, o["H/value"][:], a), "strain": j["strain"], "window": a, "ratio": ratio,
-             "I": j["I"]}
-        for p in PARTS:
-            r[p] = block(st, o[f"sigma_xy_{p}/value"][:] / j["normal_stress"], a)
+    o = Run(d).observables()
+    st, t = o["strain"], o.time
+    w = st >= a
+    ratio = np.polyfit(t[w], st[w], 1)[0] / j["shear_rate"]  # the shear rate V/H actually run, / nominal
+    r = {"name": name, "iv": j["Iv"], "mu": (j["mu"], j["mu_err"]), "phi": (j["phi"], j["phi_err"]),
+         "phi_bulk": (j["phi_bulk"], j["phi_bulk_err"]), "Ty": block(st, o["T_y"], a),
+         "H": block(st, o["H"], a), "strain": j["strain"], "window": a, "ratio": ratio,
+         "I": j["I"]}
+    for p in PARTS:
+        r[p] = block(st, o[f"sigma_xy_{p}"] / j["normal_stress"], a)
     return r
 
 
@@ -64,8 +63,8 @@ print("| run | Iv | gammadot / nominal: I, Iv run | mu | (mu - mu_B)/mu_B | at t
       "lub S | inertial | split C / N / S (%) | strain (window) |")
 print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for r in rows:
-    mub, phib = boyer(r["iv"])
-    mua = boyer(r["iv"] * r["ratio"])[0]
+    mub, phib = law(r["iv"])
+    mua = law(r["iv"] * r["ratio"])[0]
     tot = sum(r[p][0] for p in PARTS[:3])
     split = " / ".join("%.0f" % (100 * r[p][0] / tot) for p in PARTS[:3]) if r["iv"] > 0 else "100 / 0 / 0"
     print(f"| {r['name']} | {r['iv']:.3g} | {r['ratio']:.3f}: {r['I'] * r['ratio']:.3f}, {r['iv'] * r['ratio']:.4f} | "
@@ -86,7 +85,7 @@ for iv, g in sorted(by.items()):
     p, l = g["plate"], g["le"]
     wall = l["phi"][0] - p["phi"][0]
     cols = []
-    for phib in (boyer(iv)[1], boyer(iv * 0.5 * (p["ratio"] + l["ratio"]))[1]):
+    for phib in (law(iv)[1], law(iv * 0.5 * (p["ratio"] + l["ratio"]))[1]):
         cols.append((phib, l["phi"][0] - phib, 100 * wall / (phib - p["phi"][0])))
     print(f"| {iv:.3g} | {cols[0][0]:.3f} / {cols[1][0]:.3f} | {p['phi'][0]:.4f} | {p['phi_bulk'][0]:.4f} | "
           f"{l['phi'][0]:.4f} | {p['phi_bulk'][0] - p['phi'][0]:+.4f} | {l['phi'][0] - p['phi_bulk'][0]:+.4f} +- "

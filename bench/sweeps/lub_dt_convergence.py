@@ -8,11 +8,14 @@ step cost in units of the contact kernel's time in the same run (load-independen
 both schemes run the same contact kernel on the same packing) with the wall time per unit strain it
 implies at CONTACT_MS per contact pass (argument 2, default 0.281 ms: N = 1000 on an unloaded core)."""
 import json
+import os
 import pathlib
 import sys
 
-import h5py
 import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "python"))
+from densus_analysis import Run  # noqa: E402
 
 out = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else "out/lub_dt")
 contact_ms = float(sys.argv[2]) if len(sys.argv) > 2 else 0.281
@@ -24,13 +27,11 @@ for d in sorted(out.iterdir()):
     j = json.loads(s.read_text())
     if j.get("status") != "ok" or j.get("mu") is None:
         continue
-    with h5py.File(d / "run.h5", "r") as f:
-        o = f["observables"]
-        strain = o["strain/value"][:]
-        sel = strain >= j["average_from_strain"]
-        it = o["lub_iterations/value"][:][sel].mean() if "lub_iterations" in o else float("nan")
-        mean_dtD = o["mean_dt_D/value"][:][sel].mean()
-        max_dtD = o["max_dt_D/value"][:][sel].max()
+    o = Run(d).observables(["strain", "lub_iterations", "mean_dt_D", "max_dt_D"])
+    sel = o["strain"] >= j["average_from_strain"]
+    it = o["lub_iterations"][sel].mean() if "lub_iterations" in o else float("nan")
+    mean_dtD = o["mean_dt_D"][sel].mean()
+    max_dtD = o["max_dt_D"][sel].max()
     dt_crit = 0.00153573  # the contact limit of this packing (densus check)
     rows.append(dict(name=d.name, scheme="implicit" if d.name.startswith("new") else "explicit", Iv=j["Iv"],
                      dt=j["dt"], f=j["dt"] / dt_crit, it=it, mdtD=mean_dtD, xdtD=max_dtD, mu=j["mu"],

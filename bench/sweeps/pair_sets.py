@@ -3,28 +3,25 @@
 lubrication.pairs = "triangulation") against the cut-off set h < c a computed from the same positions.
   bench/sweeps/pair_sets.py RUN.h5 [c ...]
 """
+import os
 import sys
 
-import h5py
 import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "python"))
+from densus_analysis import Run  # noqa: E402
 
 path = sys.argv[1]
 cuts = [float(c) for c in sys.argv[2:]] or [0.5]
-with h5py.File(path, "r") as f:
-    frames = sorted(f["pairs"].keys())
-    g = f["pairs"][frames[-1]]
-    step = g.attrs["step"]
-    ids = np.stack([g["id_i"][:], g["id_j"][:]], 1)
-    gap = g["gap"][:]
-    # the particle frame written at the same step
-    ps = f["particles/grains/position/step"][:]
-    k = int(np.where(ps == step)[0][0])
-    pos = f["particles/grains/position/value"][k]
-    rad = f["particles/grains/radius/value"][k]
-    pid = f["particles/grains/id/value"][k]
-    Lx, H, Lz = f["particles/grains/box/edges/value"][k]
-order = np.argsort(pid)
-pos, rad = pos[order], rad[order]
+run = Run(path)
+g = run.pairs(-1, columns=["id_i", "id_j", "gap"])
+step = g.step
+ids = np.stack([g["id_i"], g["id_j"]], 1)
+gap = g["gap"]
+# the particle frame written at the same step, rows sorted by id
+fr = run.frame(int(np.where(run.particle_steps() == step)[0][0]), by_id=True)
+pos, rad = fr["position"], fr["radius"]
+Lx, H, Lz = fr.box
 n = len(rad)
 a_mean = rad.mean()
 tri = {(int(i), int(j)) for i, j in ids}

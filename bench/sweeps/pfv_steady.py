@@ -6,18 +6,22 @@ packing, scenes/shear_pfv.toml with and without fluid.coupling, continued by res
 
 Joins each run's legs (OUT/k and OUT/k_more), prints T_x/T_y, phi_bulk and the mean pore pressure over T_y
 in windows of 2 units of strain, the earliest strain from which the means to the end agree (mu within 3 %,
-phi_bulk within 0.005, |p| / T_y below 0.02), the block averages (10 blocks) from strain FROM (default 12) to
-the end with their standard errors and the coupled-minus-uncoupled differences, and draws T_x/T_y, phi_bulk and
+phi_bulk within 0.005, |p| / T_y below 0.02), the block averages (10 blocks, summary.json's estimator) from
+strain FROM (default 12) to the end with their standard errors and the coupled-minus-uncoupled differences, and
+draws T_x/T_y, phi_bulk and
 p / T_y against strain for both (FIGURE, default bench/figures/pfv_steady.png).
 """
+import os
 import sys
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-import numpy as np
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "python"))
+from densus_analysis import Run, batch_means  # noqa: E402
 
 NAMES = ("strain", "T_x", "T_y", "phi_bulk", "pore_pressure", "H", "shear_rate")
 
@@ -26,18 +30,16 @@ def load(out, k):
     # A continued run's run.h5 holds the observables of the first leg too (the restart copies them).
     for leg in (k + "_more", k):
         try:
-            with h5py.File(f"{out}/{leg}/run.h5", "r") as f:
-                o = f["observables"]
-                return {n: o[n]["value"][1:] for n in NAMES if n in o}
-        except OSError:
+            return dict(Run(f"{out}/{leg}").observables(NAMES, skip_first=True))
+        except (OSError, FileNotFoundError):
             pass
     raise SystemExit(f"no run.h5 in {out}/{k}")
 
 
 def block(x, blocks=10):
-    b = np.array_split(np.asarray(x), blocks)
-    m = np.array([np.mean(v) for v in b])
-    return float(np.mean(x)), float(np.std(m, ddof=1) / np.sqrt(blocks))
+    """(mean, standard error) of `blocks` batch means, as summary.json's averages."""
+    b = batch_means(x, blocks)
+    return b["mean"], b["err"]
 
 
 def smooth(x, n=9):  # running mean over n rows, edges kept raw

@@ -6,19 +6,19 @@ import json
 import os
 import sys
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "python"))
+from densus_analysis import Run, boyer  # noqa: E402
+
 
 def series(path, names):
-    with h5py.File(path, "r") as f:
-        o = f["observables"]
-        # row 0 is the state before the first step (no plate force yet from a loaded packing)
-        return {n: o[n]["value"][1:] for n in names if n in o}
+    # row 0 is the state before the first step (no plate force yet from a loaded packing)
+    return dict(Run(path).observables(names, skip_first=True))
 
 
 def smooth(x, n=5):  # running mean over n rows (observe_interval 100 steps each), edges kept raw
@@ -27,10 +27,6 @@ def smooth(x, n=5):  # running mean over n rows (observe_interval 100 steps each
     y = np.array(x, float)
     y[n // 2 : len(x) - n // 2] = np.convolve(x, np.ones(n) / n, mode="valid")
     return y
-
-
-def boyer_mu(iv, mu1=0.32, mu2=0.7, i0=0.005, phim=0.585):  # docs/model.md section 9
-    return mu1 + (mu2 - mu1) / (1 + i0 / iv) + iv + 2.5 * phim * iv**0.5
 
 
 def run_dir(out, k):  # the continued run (OUT/k_more, its history included) when there is one
@@ -53,8 +49,8 @@ def main():
         if "pore_pressure" in r:
             ax[2].plot(g, r["pore_pressure"], style, label="mean pore pressure")
             ax[2].plot(g, r["pore_pressure_bottom"], ":", label="at the bottom plate")
-    ax[0].axhline(boyer_mu(0.21), color="grey", lw=0.8, label="Boyer et al. 2011, Iv = 0.21")
-    ax[1].axhline(0.585 / (1 + 0.21**0.5), color="grey", lw=0.8, label="Boyer et al. 2011")
+    ax[0].axhline(boyer.mu(0.21), color="grey", lw=0.8, label="Boyer et al. 2011, Iv = 0.21")
+    ax[1].axhline(boyer.phi(0.21), color="grey", lw=0.8, label="Boyer et al. 2011")
     ax[0].set_ylabel("T_x / T_y (running mean of 5 rows)")
     ax[1].set_ylabel("phi")
     ax[2].set_ylabel("p (Pa)")

@@ -8,30 +8,33 @@ U = 1 - sum 2/M_m^2 exp(-M_m^2 T_v), base pressure u(H)/u0 = sum 2/M_m sin(M_m) 
 M_m = (2m + 1) pi / 2, u0 = d_sigma (incompressible phases).
 """
 import json
+import os
 import re
 import sys
 
-import h5py
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-import numpy as np
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "python"))
+from densus_analysis import Run  # noqa: E402
 
 out, fig_path = sys.argv[1], sys.argv[2]
 
 
 def obs(run, names):
     """Rows of `run` on the time axis of H (a restart's coupled columns start at the restart: aligned by time)."""
-    with h5py.File(f"{out}/{run}/run.h5", "r") as f:
-        o = f["observables"]
-        t = o["H"]["time"][:]
-        cols = {}
-        for n in names:
-            if n in o:
-                tn, v = o[n]["time"][:], o[n]["value"][:]
-                cols[n] = np.interp(t, tn, v, left=np.nan)
-        return t, cols
+    r = Run(f"{out}/{run}")
+    t = r.series("H").time
+    have = r.observable_names()
+    cols = {}
+    for n in names:
+        if n in have:
+            s = r.series(n)
+            cols[n] = np.interp(t, s.time, s.value, left=np.nan)
+    return t, cols
 
 
 def k_of(state):
@@ -57,9 +60,9 @@ k, ktext = k_of("eq")
 k_end, _ = k_of("wet")
 cv = k * M / eta
 tc = H0**2 / cv
-with h5py.File(f"{out}/eq/run.h5", "r") as f:
-    rad = f["particles/grains/radius/value"][-1]
-    Lx, _, Lz = f["particles/grains/box/edges/value"][-1]
+last = Run(f"{out}/eq").frame(-1)
+rad = last["radius"]
+Lx, _, Lz = last.box
 rho_s = 2500.0
 phi = float(np.sum(4 / 3 * np.pi * rad**3) / (Lx * Lz * H0))
 t_in = H0 / np.sqrt(M / (rho_s * phi))  # compression-wave transit time of the dry skeleton

@@ -2,9 +2,13 @@
 meta.json, the paper's numbers beside them (docs/model.md section 9)."""
 import json
 import os
+import sys
 
 import rheology
 from rheology import num
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+from densus_analysis import boyer  # noqa: E402
 
 
 def _json(path):
@@ -27,8 +31,8 @@ def runs_table(table):
         d = os.path.join("runs", key)
         s, m = _json(os.path.join(d, "summary.json")), _json(os.path.join(d, "meta.json"))
         iv = num(s, "Iv")
-        mub = float(rheology.boyer_mu(iv)) if iv == iv else float("nan")
-        phib = float(rheology.boyer_phi(iv)) if iv == iv else float("nan")
+        mub = boyer.mu(iv) if iv == iv else float("nan")
+        phib = boyer.phi(iv) if iv == iv else float("nan")
         out.append(f"| {key} | {t['label']} | {iv:.3g} | {_fmt(num(s, 'mu'))} +- {_fmt(num(s, 'mu_err'))} | "
                    f"{_fmt(mub)} | {_fmt(num(s, 'phi'))} +- {_fmt(num(s, 'phi_err'))} | {_fmt(phib)} | "
                    f"{_fmt(num(s, 'mu_contact'))} | {_fmt(num(s, 'mu_lub_normal'))} | "
@@ -71,8 +75,8 @@ def paper_comparison(series_csvs, rough_points, dist_json="results/distributions
     full = next((rows for label, rows in by.items() if label.startswith("all terms")), [])
     out = ["| paper | quantity | this run |", "|---|---|---|"]
     dry = next((r for rows in by.values() for r in rows if num(r, "Iv") == 0), {})
-    out.append(f"| dry: mu1 = 0.32, phi_m = 0.585 (Boyer's constants, matched by the paper's dry case) | mu, phi "
-               f"dry | {_fmt(num(dry, 'mu'))}, {_fmt(num(dry, 'phi'))} |")
+    out.append(f"| dry: mu1 = {boyer.MU1:g}, phi_m = {boyer.PHI_M:g} (Boyer's constants, matched by the paper's dry "
+               f"case) | mu, phi dry | {_fmt(num(dry, 'mu'))}, {_fmt(num(dry, 'phi'))} |")
     r = _nearest([x for x in full if num(x, "Iv") > 0], 0.21)
     if r:
         mu = num(r, "mu")
@@ -92,9 +96,8 @@ def paper_comparison(series_csvs, rough_points, dist_json="results/distributions
     out.append("| lubrication (N + S) exceeds contacts for Iv >= 0.15 | crossing Iv (linear interpolation) | "
                + (f"{cross:.3f}" if cross else "no crossing in the range") + " |")
     if full:
-        dev = [abs(num(x, "mu") - float(rheology.boyer_mu(num(x, "Iv")))) / float(rheology.boyer_mu(num(x, "Iv")))
-               for x in full if num(x, "Iv") > 0]
-        dphi = [num(x, "phi") - float(rheology.boyer_phi(num(x, "Iv"))) for x in full if num(x, "Iv") > 0]
+        dev = [abs(num(x, "mu") - boyer.mu(num(x, "Iv"))) / boyer.mu(num(x, "Iv")) for x in full if num(x, "Iv") > 0]
+        dphi = [num(x, "phi") - boyer.phi(num(x, "Iv")) for x in full if num(x, "Iv") > 0]
         out.append(f"| the full model follows Boyer's law for 0 <= Iv < 0.45 | all terms: largest |mu/mu_B - 1|, "
                    f"phi - phi_B range | {100 * max(dev):.0f} %, {min(dphi):+.3f} .. {max(dphi):+.3f} |")
     for label, rows in by.items():
@@ -138,9 +141,10 @@ def provenance(table):
 def write(path, table, series_csvs, rough_points, transients, preset):
     note = {"quick": " (quick: small N, short strain)", "reduced": " (reduced: N = 1000, strain 4, fewer points)"}
     parts = [f"# densus: the paper's figures from fresh runs{note.get(preset, '')}",
-             "", "Paper targets (docs/model.md section 9): the dry case matches mu1 = 0.32 and phi_m = 0.585; the full "
-             "model follows Boyer's law for 0 <= Iv < 0.45; at Iv = 0.21 contacts carry about 50 % of T_x, normal "
-             "lubrication 30 %, shear lubrication 20 %, inertia < 2.5 %; lubrication exceeds contacts for "
+             "", f"Paper targets (docs/model.md section 9): the dry case matches mu1 = {boyer.MU1:g} and phi_m = "
+             f"{boyer.PHI_M:g}; the full model follows Boyer's law for 0 <= Iv < 0.45; at Iv = 0.21 contacts carry "
+             "about 50 % of T_x, normal lubrication 30 %, shear lubrication 20 %, inertia < 2.5 %; lubrication "
+             "exceeds contacts for "
              "Iv >= 0.15; normal lubrication alone keeps phi nearly constant for Iv > 0.02; halving or doubling "
              "the roughness changes the stress by about 10 % or less.", "",
              "Figures: figures/mu_phi.png (model variants against Boyer's law), figures/stress_split.png, "

@@ -16,21 +16,14 @@ import math
 import os
 import sys
 
-# Boyer, Guazzelli & Pouliquen, PRL 107, 188301 (2011): fitted constants (docs/model.md section 9).
-MU1, MU2, I0, PHI_M = 0.32, 0.7, 0.005, 0.585
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+from densus_analysis import boyer  # noqa: E402  (the law of Boyer, Guazzelli & Pouliquen 2011)
+
 PARTS = [("mu_contact", "contact"), ("mu_lub_normal", "lubrication, normal"), ("mu_lub_shear", "lubrication, shear"),
          ("mu_inertial", "inertial")]
 
 
-def boyer_mu(iv):
-    import numpy as np
-    iv = np.asarray(iv, dtype=float)
-    return MU1 + (MU2 - MU1) / (1 + I0 / np.maximum(iv, 1e-300)) + iv + 2.5 * PHI_M * np.sqrt(iv)
-
-
-def boyer_phi(iv):
-    import numpy as np
-    return PHI_M / (1 + np.sqrt(np.asarray(iv, dtype=float)))
+boyer_mu, boyer_phi = boyer.mu, boyer.phi  # the names plot_mu_phi uses
 
 
 def num(row, key):
@@ -88,7 +81,7 @@ def table(path, label=None):
     for r in rows:
         iv = num(r, "Iv")
         mu, phi = num(r, "mu"), num(r, "phi")
-        mub, phib = float(boyer_mu(iv)), float(boyer_phi(iv))
+        mub, phib = boyer.mu(iv), boyer.phi(iv)
         c, ln, ls = num(r, "mu_contact"), num(r, "mu_lub_normal"), num(r, "mu_lub_shear")
         lub = (0 if math.isnan(ln) else ln) + (0 if math.isnan(ls) else ls)
         out.append(f"| {iv:.3g} | {num(r, 'I'):.3g} | {mu:.3f} +- {num(r, 'mu_err'):.3f} | {mub:.3f} | "
@@ -156,8 +149,8 @@ def plot_stress_split(path, out):
     for key, label in PARTS + [("mu", "total")]:
         ax.plot(iv, [num(r, key) for r in rows], "o-", ms=4, label=label)
     x = np.linspace(1e-4, max(float(np.nanmax(iv)) if len(iv) else 0.1, 0.1) * 1.05, 300)
-    ax.plot(x, MU1 + (MU2 - MU1) / (1 + I0 / x), "k--", lw=1, label=r"Boyer $\mu_c$")
-    ax.plot(x, x + 2.5 * PHI_M * np.sqrt(x), "k:", lw=1, label=r"Boyer $\mu_h$")
+    ax.plot(x, boyer.mu_contact(x), "k--", lw=1, label=r"Boyer $\mu_c$")
+    ax.plot(x, boyer.mu_hydro(x), "k:", lw=1, label=r"Boyer $\mu_h$")
     ax.set_xlabel("$I_v$")
     ax.set_ylabel(r"$\sigma_{xy}$ part $/ T_y$")
     ax.legend(fontsize=8)

@@ -8,21 +8,22 @@ without: T_x/T_y, phi, and the pore pressure (mean, and at the bottom plate, whi
 strain; writes the figure and a Markdown table (peak of T_x/T_y and its strain, window means over the
 second half of the run, the pore-pressure minimum). Debian's /usr/bin/python3 (numpy, h5py, matplotlib).
 """
+import os
 import sys
 
 import numpy as np
 
 import rheology
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "python"))
+from densus_analysis import Run, boyer  # noqa: E402
+
 NAMES = ["strain", "T_x", "T_y", "phi", "sigma_xy", "pore_pressure", "pore_pressure_bottom"]
 
 
 def series(path):
     """The observables of a run.h5 as arrays; row 0 (before the first shear step) is dropped."""
-    import h5py
-    with h5py.File(path, "r") as f:
-        o = f["observables"]
-        return {n: np.asarray(o[n]["value"][1:], float) for n in NAMES if n in o}
+    return dict(Run(path).observables(NAMES, skip_first=True))
 
 
 def smooth(x, n=5):
@@ -60,8 +61,7 @@ def table(runs, iv):
              if "p_min" in s else " | | ")
         rows.append(f"| {name} | {s['peak_mu']:.2f} ({s['peak_strain']:.2f}) | {s['mu']:.3f} | {s['phi']:.3f} | "
                     f"{s['phi_min']:.3f} | {p} |")
-    rows.append(f"| Boyer et al. 2011, Iv = {iv:g} | | {float(rheology.boyer_mu(iv)):.3f} | "
-                f"{float(rheology.boyer_phi(iv)):.3f} | | | | |")
+    rows.append(f"| Boyer et al. 2011, Iv = {iv:g} | | {boyer.mu(iv):.3f} | {boyer.phi(iv):.3f} | | | | |")
     late = summarise(next(iter(runs.values())))
     return ("\n".join(rows) + f"\n\n(late: strain {late['from']:.2f}-{late['to']:.2f}; peak: running mean of 5 "
             "observation rows.) The paper: the coupled run's pore pressure goes negative, which raises the effective "
@@ -78,8 +78,8 @@ def plot(runs, out, iv):
         if "pore_pressure" in r:
             ax[2].plot(g, r["pore_pressure"], style, label=f"{name}: mean pore pressure")
             ax[2].plot(g, r["pore_pressure_bottom"], ":", label=f"{name}: at the bottom plate")
-    ax[0].axhline(float(rheology.boyer_mu(iv)), color="grey", lw=0.8, label=f"Boyer et al. 2011, Iv = {iv:g}")
-    ax[1].axhline(float(rheology.boyer_phi(iv)), color="grey", lw=0.8, label="Boyer et al. 2011")
+    ax[0].axhline(boyer.mu(iv), color="grey", lw=0.8, label=f"Boyer et al. 2011, Iv = {iv:g}")
+    ax[1].axhline(boyer.phi(iv), color="grey", lw=0.8, label="Boyer et al. 2011")
     ax[2].axhline(0, color="grey", lw=0.8)
     ax[0].set_ylabel("T_x / T_y (running mean of 5 rows)")
     ax[1].set_ylabel(r"$\phi$")
