@@ -93,6 +93,7 @@ add_library(densus_core STATIC
   ecs/io/scene_text.cpp
   ecs/schedule.cpp
   ecs/simulation.cpp
+  ecs/simulation_script.cpp
   ${DENSUS_SYSTEM_SOURCES}
   ecs/io/xdmf.cpp
   kernels/cell_list.cpp
@@ -120,6 +121,42 @@ target_compile_definitions(densus PRIVATE DENSUS_VERSION="${DENSUS_GIT_VERSION}"
 # run.h5 -> run.xdmf for ParaView/VisIt (also for runs written before the run loop wrote it).
 add_executable(densus-xdmf tools/xdmf.cpp)
 target_link_libraries(densus-xdmf PRIVATE densus_core)
+
+# The Python module `densus` (tools/python/densus_module.cpp; pybind11 from Debian's pybind11-dev, which tools/setup
+# installs): built into build/python when pybind11 is found, for the python3 the tests use, and not in sanitizer
+# builds (an instrumented module does not load into an uninstrumented interpreter). It links position-independent
+# copies of the libraries (same sources, options and links), so that the CLI's own code is unchanged.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python COMPONENTS Interpreter Development.Module QUIET)
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG QUIET)
+if(pybind11_FOUND AND Python_FOUND AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
+  set(densus_libraries densus_triangulation densus_flow densus_core)
+  foreach(lib ${densus_libraries})
+    get_target_property(src ${lib} SOURCES)
+    add_library(${lib}_pic STATIC ${src})
+    set_target_properties(${lib}_pic PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    foreach(prop INCLUDE_DIRECTORIES INTERFACE_INCLUDE_DIRECTORIES COMPILE_DEFINITIONS INTERFACE_COMPILE_DEFINITIONS
+                 COMPILE_OPTIONS LINK_LIBRARIES INTERFACE_LINK_LIBRARIES)
+      get_target_property(value ${lib} ${prop})
+      if(value)
+        foreach(dep ${densus_libraries})  # the copies link each other (also inside $<LINK_ONLY:...>)
+          list(TRANSFORM value REPLACE "^${dep}$" "${dep}_pic")
+          list(TRANSFORM value REPLACE ":${dep}>" ":${dep}_pic>")
+        endforeach()
+        set_target_properties(${lib}_pic PROPERTIES ${prop} "${value}")
+      endif()
+    endforeach()
+  endforeach()
+  pybind11_add_module(densus_python MODULE tools/python/densus_module.cpp)
+  set_target_properties(densus_python PROPERTIES OUTPUT_NAME densus LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/python)
+  target_link_libraries(densus_python PRIVATE densus_core_pic)
+  set(DENSUS_PYTHON_MODULE ON)
+else()
+  message(STATUS "densus Python module not built (pybind11-dev not found, or a sanitizer build)")
+endif()
 
 if(DENSUS_TESTS)
   enable_testing()
@@ -185,6 +222,13 @@ if(DENSUS_TESTS)
                    -t ${CMAKE_CURRENT_SOURCE_DIR}/tools/python/tests)
   set_tests_properties(analysis_python PROPERTIES TIMEOUT 120
                        ENVIRONMENT "MPLBACKEND=Agg;DENSUS=$<TARGET_FILE:densus>")
+  if(DENSUS_PYTHON_MODULE)
+    # the module against the CLI on a 200-sphere dry scene (tools/python/tests/module/test_module.py)
+    add_test(NAME python_module COMMAND /usr/bin/python3 -m unittest discover
+                                        -s ${CMAKE_CURRENT_SOURCE_DIR}/tools/python/tests/module)
+    set_tests_properties(python_module PROPERTIES TIMEOUT 300
+                         ENVIRONMENT "DENSUS_PYTHON=${CMAKE_CURRENT_BINARY_DIR}/python;DENSUS=$<TARGET_FILE:densus>")
+  endif()
   # tools/reproduce: the rerun rules with a stand-in binary, and the quick paper workflow's plan (-n).
   add_test(NAME reproduce_workflow
            COMMAND /usr/bin/python3 -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/tests/reproduce

@@ -11,9 +11,13 @@
 namespace densus {
 namespace {
 
+// Through a copy and back into the same storage: a component's buffer never moves once sized, so a view of
+// it (the Python module's arrays, tools/python/densus_module.cpp) stays valid across the reorders.
 template <class T>
 void permute(std::span<const uint32_t> order, std::vector<T>& v) {
-  if (v.size() == order.size()) reorder<T>(order, v);
+  if (v.size() != order.size()) return;
+  const std::vector<T> old(v);
+  apply_order<T>(order, old, v);
 }
 
 // What a pair field becomes when the pair's ends are exchanged (i <-> j). Vectors stored "on i"

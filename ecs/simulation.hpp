@@ -56,6 +56,16 @@ class Simulation {
   int interrupted() const { return interrupted_; }  // the signal that stopped the last run(), or 0
   std::string interruption() const;                 // "interrupted by SIGINT at shear step 1200 (strain 0.5)"
 
+  // A run driven piece by piece (the Python module, tools/python/densus_module.cpp; ecs/simulation_script.cpp).
+  // prepare_shear() brings a new simulation to the state run()'s shear loop starts from: the particles, the
+  // confinement, the start of the shear and its first observation row, with nothing written. step() then
+  // advances it in memory as run() would (the same systems in the same order: the same bits), finished() is
+  // run()'s own stopping test (run.steps, run.strain or the stopping rule), and run() continues from wherever
+  // the state is, with every output. write_summary_to writes the summary.json of the state so far into `dir`.
+  void prepare_shear();
+  bool finished();
+  void write_summary_to(const std::string& dir, const std::string& status, double shear_wall, int64_t shear_steps);
+
  private:
   bool done();
   SteadyState mu_steady_state() const;  // of the shear-phase mu series (run.target_mu_err)

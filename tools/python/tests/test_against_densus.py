@@ -82,6 +82,20 @@ class AgainstDensus(unittest.TestCase):
                     self.assertEqual(err, s[key + "_err"], key)
             self.assertEqual(n, s["average_samples"])
 
+    def test_worked_examples_run(self):
+        """docs/examples/analysis.py (docs/python.md) and pairs_stress.py on the lubricated run."""
+        fig = os.path.join(self.dir, "mu.png")
+        r = subprocess.run([sys.executable, os.path.join(ROOT, "docs", "examples", "analysis.py"), self.lub.dir, fig],
+                           capture_output=True, text=True, env=dict(os.environ, MPLBACKEND="Agg"))
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertGreater(os.path.getsize(fig), 1000)
+        self.assertIn(f"summary.json: {self.lub.summary['mu']:.4f}", r.stdout)
+        r = subprocess.run([sys.executable, os.path.join(ROOT, "docs", "examples", "pairs_stress.py"),
+                            os.path.join(self.lub.dir, "run.h5")], capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        worst = float(r.stdout.rsplit("=", 1)[1])
+        self.assertLess(worst, 1e-12)
+
     def test_stopping_rule_is_the_runs(self):
         s, obs = self.dry.summary, self.dry.observables()
         self.assertEqual(s["stop_reason"], "target_mu_err")

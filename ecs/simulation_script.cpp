@@ -1,0 +1,45 @@
+// The pieces of a run for a script that drives it (ecs/simulation.hpp): what run() does before and after its
+// shear loop, without the run file.
+#include "ecs/observe.hpp"
+#include "ecs/simulation.hpp"
+
+namespace densus {
+
+void Simulation::prepare_shear() {
+  if (w_.p.size() == 0)
+    setup_particles();
+  else if (sched_.systems().empty())
+    sched_ = Schedule::build(set_);
+  if (w_.phase != Phase::prepare) return;
+  if (set_.prepare) confine();
+  // as run(): the counters cover the shear phase, including the build begin_shear makes
+  w_.triangulation_seconds = 0;
+  w_.triangulation_builds = 0;
+  w_.neighbour_builds = 0;
+  begin_shear();
+  sched_.reset_timers();
+  Context ctx{w_, set_, nullptr};
+  record_observables(ctx);
+}
+
+bool Simulation::finished() { return done(); }
+
+void Simulation::write_summary_to(const std::string& dir, const std::string& status, double shear_wall,
+                                  int64_t shear_steps) {
+  // write_summary writes into the run's directory and reads the shear loop's step count: both set for the call
+  const std::string out = opt_.out_dir;
+  const int64_t steps = shear_steps_;
+  opt_.out_dir = dir;
+  shear_steps_ = shear_steps;
+  try {
+    write_summary(status, "", shear_wall);
+  } catch (...) {
+    opt_.out_dir = out;
+    shear_steps_ = steps;
+    throw;
+  }
+  opt_.out_dir = out;
+  shear_steps_ = steps;
+}
+
+}  // namespace densus
