@@ -20,15 +20,14 @@
 #include <tbb/global_control.h>
 
 #include <chrono>
-#include <csignal>
-#include <cstdlib>
+#include <cstdlib>  // mkdtemp
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <optional>
-#include <sstream>
+#include <string>
 #include <type_traits>
+#include <vector>
 
 #include "ecs/io/scene.hpp"
 #include "ecs/io/snapshot.hpp"

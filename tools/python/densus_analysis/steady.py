@@ -16,10 +16,10 @@ import numpy as np
 
 
 def _seqsum(x, axis=-1):
-    """Sequential (left to right) sums, the C++ loop's rounding: numpy's own sums are pairwise."""
+    """Sequential (left to right) sums along `axis`, the C++ loop's rounding (numpy's own sums are pairwise)."""
     x = np.asarray(x, float)
-    if x.shape[axis] == 0:
-        return np.zeros(np.delete(x.shape, axis if axis >= 0 else x.ndim + axis)) if x.ndim > 1 else 0.0
+    if x.size == 0:
+        return 0.0
     return np.take(np.cumsum(x, axis=axis), -1, axis=axis)
 
 
