@@ -319,10 +319,12 @@ void Simulation::run() {
     out_->close();  // a write error (full disk) fails the run here, not silently
     shear_steps_ = w_.step - step0;
     write_run_xdmf(progress);
-    if (interrupted_)
-      write_summary("interrupted", interruption(), shear_wall);
-    else
-      write_summary("ok", "", shear_wall);
+    const SteadyVerdict verdict =
+        interrupted_ ? write_summary("interrupted", interruption(), shear_wall) : write_summary("ok", "", shear_wall);
+    // Averages that are not steady-state values say so here too (summary.json: steady, steady_reason).
+    if (!verdict.steady)
+      progress.say(std::string(verdict.have ? "warning: the averages are not steady-state values: "
+                                            : "warning: no averages: ") + verdict.reason);
     if (!opt_.quiet) {
       const double per1000 = shear_steps_ > 0 ? 1000.0 / double(shear_steps_) : 0.0;
       std::fprintf(stderr, "%sneighbour builds %ld (%.2f per 1000 steps)", sched_.table(shear_wall).c_str(),
@@ -383,8 +385,8 @@ void Simulation::write_run_xdmf(Progress& progress) {
   }
 }
 
-void Simulation::write_summary(const std::string& status, const std::string& error, double shear_wall,
-                               const std::string& guard) {
+SteadyVerdict Simulation::write_summary(const std::string& status, const std::string& error, double shear_wall,
+                                        const std::string& guard) {
   // With run.target_mu_err the averaging window starts at the detected transient (when one was detected).
   Settings set = set_;
   StopInfo stop;
@@ -416,7 +418,7 @@ void Simulation::write_summary(const std::string& status, const std::string& err
   in.flow_worst_shift = w_.fluid.worst_relative_shift;
   in.flow_first_fallback_step = w_.fluid.first_fallback_step;
   in.health = &w_.health;
-  write_summary_json(opt_.out_dir + "/summary.json", in);
+  return write_summary_json(opt_.out_dir + "/summary.json", in);
 }
 
 }  // namespace densus

@@ -16,6 +16,8 @@
 
 namespace densus {
 
+struct SteadyVerdict;  // ecs/io/summary.hpp
+
 struct RunOptions {
   std::string out_dir = "out";
   int threads = 0;
@@ -59,8 +61,8 @@ class Simulation {
  private:
   bool done();
   SteadyState mu_steady_state() const;  // of the shear-phase mu series (run.target_mu_err)
-  void write_summary(const std::string& status, const std::string& error, double shear_wall,
-                     const std::string& guard = "");
+  SteadyVerdict write_summary(const std::string& status, const std::string& error, double shear_wall,
+                              const std::string& guard = "");
   void write_run_xdmf(class Progress& progress);
 
   Scene scene_;

@@ -4,6 +4,7 @@
 #pragma once
 #include <cstddef>
 #include <span>
+#include <string>
 #include <vector>
 
 namespace densus {
@@ -18,13 +19,16 @@ struct Truncation {
 };
 Truncation mser5(std::span<const double> x);
 
-// Batch means over x with a fixed number of contiguous batches (the trailing remainder x.size() % batches is
-// dropped, as summary.json's block averages always did). err: standard error of the mean from the spread of the batch means;
-// lag1: lag-1 autocorrelation of the batch means (near 0 when the batches are long against the correlation time).
+// Batch means over x with a fixed number of contiguous batches that cover every sample: batch k holds
+// x[k n / B, (k + 1) n / B), so their sizes differ by one at most. mean: the mean of all n samples; err: its
+// standard error from the spread of the batch means, sqrt(B / (B - 1) sum_k (n_k / n)^2 (Z_k - mean)^2) (the
+// usual sqrt(sum (Z_k - mean)^2 / (B (B - 1))) when B divides n); lag1: lag-1 autocorrelation of the batch means
+// (near 0 when the batches are long against the correlation time).
 struct BatchMeans {
   double mean = 0, err = 0, lag1 = 0;
   long batches = 0;
-  std::size_t per_batch = 0;
+  std::size_t per_batch = 0;  // the smallest batch (n / B)
+  std::size_t samples = 0;    // n: every sample is in a batch
 };
 BatchMeans batch_means(std::span<const double> x, long batches);
 
@@ -47,5 +51,29 @@ SteadyState steady_state(std::span<const double> x, long batches, double target)
 // rule that stops at its first crossing of the target picks the low estimates: on AR(1) series the stopped
 // mean's RMS error was 1.7x the target with 10 batches, 1.1-1.6x with 20 (tests/test_steady_state.cpp).
 inline long stopping_batches(long blocks) { return blocks > 20 ? blocks : 20; }
+
+// The upper p quantile of Student's t distribution with `dof` degrees of freedom (p in (0, 1)).
+double student_t_quantile(double p, double dof);
+
+// Whether an averaging window holds a steady state, on the window's samples x at strains `strain`:
+//  - MSER-5 over the window finds its truncation point in the first half of the window (and the window has the
+//    10 batches of 5 samples it needs): a series that still relaxes through the window has its MSER minimum at the
+//    end;
+//  - the linear trend of the `blocks` block means against their mean strain is not significant: |slope| below
+//    t_{0.995, blocks - 2} times its standard error from the residuals of the fit (a two-sided 1 % test, so that
+//    about one steady run in a hundred is called drifting; blocks long against the correlation strain, as
+//    mu_err needs them too). Fewer than 3 blocks: no trend test.
+// `name` names the series in the reason ("mu").
+struct WindowCheck {
+  std::size_t samples = 0;
+  bool mser_detected = false;
+  double mser_strain = 0;                       // strain where MSER-5 cuts the window
+  double trend = 0, trend_err = 0, trend_t = 0;  // slope per unit strain, its standard error, their ratio
+  double trend_limit = 0;                       // t_{0.995, blocks - 2}; 0 without a trend test
+  double window_from = 0, window_to = 0;        // first and last strain of the window
+  bool steady = false;
+  std::string reason;  // why not steady (empty when steady)
+};
+WindowCheck check_window(std::span<const double> strain, std::span<const double> x, long blocks, const char* name);
 
 }  // namespace densus

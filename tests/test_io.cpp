@@ -127,15 +127,19 @@ TEST(IO, SnapshotRoundTripAndH5mdLayout) {
   EXPECT_TRUE(j["mu_lub_normal"].is_null());  // dry: not computed, not zero
   EXPECT_TRUE(j["mu_fluid"].is_null());
   EXPECT_GT(j["wall_seconds"].get<double>(), 0.0);
-  // mu: 13 observed rows (average_from_strain = 0) in run.blocks = 10 blocks of one row (the remainder
-  // is dropped), so the mean of the first 10 rows, with a finite positive error bar.
+  // mu: 13 observed rows (average_from_strain = 0) in run.blocks = 10 blocks of one or two rows: the mean of
+  // all 13 rows, the count average_samples reports, with a finite positive error bar.
   const auto& mu = sim.observables()["mu"];
   ASSERT_EQ(mu.size(), 13u);
   double mean = 0;
-  for (std::size_t k = 0; k < 10; ++k) mean += mu[k] / 10;
+  for (std::size_t k = 0; k < 13; ++k) mean += mu[k] / 13;
   EXPECT_EQ(j["average_samples"], 13);
   EXPECT_NEAR(j["mu"].get<double>(), mean, 1e-12 * std::abs(mean) + 1e-15);
   EXPECT_GT(j["mu_err"].get<double>(), 0.0);
+  // 13 samples are too few to call the window steady, and summary.json says so.
+  EXPECT_EQ(j["steady"], false);
+  EXPECT_NE(j["steady_reason"].get<std::string>().find("holds 13 samples of mu, fewer than the 50"), std::string::npos)
+      << j["steady_reason"];
   EXPECT_GT(j["phi"].get<double>(), 0.3);
   EXPECT_LT(j["phi"].get<double>(), 0.74);
   for (const auto& e : sim.schedule().systems()) EXPECT_TRUE(j.contains("time_" + e.name)) << e.name;

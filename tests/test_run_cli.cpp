@@ -398,3 +398,50 @@ TEST(RunCli, EndsWithAShortSummaryOfSummaryJson) {
   EXPECT_EQ(r.output.find("\"mu\":"), std::string::npos) << "not the JSON itself";
   fs::remove_all(d);
 }
+
+// A run whose averaging window is still in the start-up transient says so: summary.json (steady = false, the
+// reason with mu's trend against its error), the log and the short end summary. The case of the sweep that
+// reported mu = 3.7 at Iv = 0.45 (law 2.13) with mu falling through the whole window: N = 200 to strain 1.5,
+// averaged from 0.5 (measured: mu 3.86, trend -3.5 per unit strain, 5.9 times its error).
+TEST(RunCli, AWindowInTheTransientIsCalledNotSteady) {
+  const fs::path d = scratch("transient");
+  const Result r = shell(densus_cmd("run " + quoted(std::string(DENSUS_SOURCE_DIR) + "/scenes/shear_lub.toml") +
+                                    " --out " + quoted((d / "A").string()) +
+                                    " --threads 1 --set particles.count=200 --set fluid.viscous_number=0.45"
+                                    " --set run.strain=1.5 --set run.average_from_strain=0.5 --set run.observe_interval=40"
+                                    " --set run.guard_overlap=0.5 --set output.progress=false"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto j = summary(d / "A");
+  EXPECT_EQ(j["status"], "ok");
+  ASSERT_EQ(j["steady"], false) << j.dump(1);
+  EXPECT_GT(j["average_samples"].get<int>(), 50);  // enough for MSER-5: it is the drift that fails
+  EXPECT_EQ(j["mu_window_mser5"], false);
+  const double trend = j["mu_trend"], err = j["mu_trend_err"], limit = j["mu_trend_limit"];
+  EXPECT_LT(trend, 0.0);  // mu still falls
+  EXPECT_GT(-trend, limit * err);
+  const std::string why = j["steady_reason"];
+  EXPECT_NE(why.find("MSER-5 finds no steady state in the window"), std::string::npos) << why;
+  EXPECT_NE(why.find("mu drifts over the window"), std::string::npos) << why;
+  EXPECT_NE(r.output.find("warning: the averages are not steady-state values: " + why), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("  NOT STEADY: " + why), std::string::npos) << r.output;
+  fs::remove_all(d);
+}
+
+// run.strain at or before run.average_from_strain leaves the window empty: refused by `densus check` (and run),
+// naming both keys and where each was set.
+TEST(RunCli, StrainBeforeTheAveragingWindowIsRefused) {
+  const fs::path d = scratch("window");
+  std::ofstream(d / "scene.toml") << dry_scene;
+  const std::string scene = quoted((d / "scene.toml").string());
+  for (const char* cmd : {"check ", "run "}) {
+    const Result r = shell(densus_cmd(std::string(cmd) + scene + " --set run.strain=1.5" +
+                                      (std::string(cmd) == "run " ? " --out " + quoted((d / "A").string()) : "")));
+    EXPECT_EQ(r.status, 2) << r.output;
+    EXPECT_NE(r.output.find("--set: key 'run.strain': run.strain = 1.5 does not pass run.average_from_strain = 2 "
+                            "(its default)"),
+              std::string::npos)
+        << r.output;
+  }
+  EXPECT_FALSE(fs::exists(d / "A" / "summary.json")) << "refused before anything is written";
+  fs::remove_all(d);
+}

@@ -79,6 +79,71 @@ TEST(SteadyState, Mser5DoesNotCallADriftSteady) {
   EXPECT_FALSE(steady_state(x, 10, 1.0).converged);
 }
 
+// Batches cover every sample, their sizes differing by one at most: x = 1..7 in 3 batches {1, 2}, {3, 4},
+// {5, 6, 7} has the mean of all seven (4, not the mean of the batch means 11/3), the error
+// sqrt(3/2 ((2/7)^2 2.5^2 + (2/7)^2 0.5^2 + (3/7)^2 2^2)) = sqrt(93/49) and the lag-1 autocorrelation
+// ((-2.5)(-0.5) + (-0.5)(2)) / (2.5^2 + 0.5^2 + 2^2) = 0.25 / 10.5, all by hand.
+TEST(SteadyState, BatchMeansCoverEverySample) {
+  const std::vector<double> x{1, 2, 3, 4, 5, 6, 7};
+  const BatchMeans b = batch_means(x, 3);
+  EXPECT_EQ(b.samples, 7u);
+  EXPECT_EQ(b.per_batch, 2u);
+  EXPECT_DOUBLE_EQ(b.mean, 4.0);
+  EXPECT_NEAR(b.err, std::sqrt(93.0 / 49.0), 1e-14);
+  EXPECT_NEAR(b.lag1, 0.25 / 10.5, 1e-14);
+  // B dividing n: the textbook batch means, sqrt(sum (Z_k - mean)^2 / (B (B - 1))): Z = 1.5, 3.5, 5.5, 7.5
+  const BatchMeans e = batch_means(std::vector<double>{1, 2, 3, 4, 5, 6, 7, 8}, 4);
+  EXPECT_DOUBLE_EQ(e.mean, 4.5);
+  EXPECT_NEAR(e.err, std::sqrt((9.0 + 1.0 + 1.0 + 9.0) / 12.0), 1e-14);
+}
+
+// Student's t quantiles against the tables (Abramowitz & Stegun, table 26.10).
+TEST(SteadyState, StudentTQuantiles) {
+  EXPECT_NEAR(student_t_quantile(0.995, 8), 3.355387, 1e-5);
+  EXPECT_NEAR(student_t_quantile(0.975, 10), 2.228139, 1e-5);
+  EXPECT_NEAR(student_t_quantile(0.995, 1), 63.65674, 1e-3);
+  EXPECT_NEAR(student_t_quantile(0.95, 3), 2.353363, 1e-5);
+  EXPECT_NEAR(student_t_quantile(0.995, 1000), 2.580755, 1e-4);
+  EXPECT_NEAR(student_t_quantile(0.025, 10), -2.228139, 1e-5);
+}
+
+// check_window on stationary AR(1) windows (2000 samples, correlation time 2 samples, 10 blocks): called steady in
+// at least 95 % of 400 series (measured 394: the trend test alone errs in 1 %, 2 here); on windows that still relax (the exponential
+// decay of a start-up, mu = 2.1 + 5 exp(-strain / 0.4) over strain 0.5 to 1.5, as a sweep point at strain 1.5
+// averaged from 0.5 showed it): never, with the trend in the reason and a negative slope.
+TEST(SteadyState, CheckWindowTellsASteadyWindowFromARelaxingOne) {
+  std::mt19937_64 rng(17);
+  const std::size_t n = 2000;
+  std::vector<double> strain(n);
+  for (std::size_t k = 0; k < n; ++k) strain[k] = 0.5 + double(k) / double(n);
+  int steady = 0, trend_alarm = 0;
+  const int trials = 400;
+  for (int t = 0; t < trials; ++t) {
+    std::vector<double> x = ar1(n, 0.5, 0.05, rng);
+    for (auto& v : x) v += 2.1;
+    const WindowCheck c = check_window(strain, x, 10, "mu");
+    steady += c.steady;
+    trend_alarm += c.trend_t > c.trend_limit;
+    EXPECT_NEAR(c.trend_limit, 3.355387, 1e-5);
+  }
+  EXPECT_GE(steady, int(0.95 * trials));
+  EXPECT_LE(trend_alarm, int(0.03 * trials));
+  for (int t = 0; t < 50; ++t) {
+    std::vector<double> x = ar1(n, 0.5, 0.05, rng);
+    for (std::size_t k = 0; k < n; ++k) x[k] += 2.1 + 5 * std::exp(-strain[k] / 0.4);
+    const WindowCheck c = check_window(strain, x, 10, "mu");
+    EXPECT_FALSE(c.steady) << "trial " << t;
+    EXPECT_LT(c.trend, 0.0);
+    EXPECT_GT(c.trend_t, c.trend_limit);
+    EXPECT_NE(c.reason.find("mu drifts over the window"), std::string::npos) << c.reason;
+  }
+  // Too short for MSER-5: not called steady, and the reason says why.
+  std::vector<double> x = ar1(40, 0.5, 0.05, rng);
+  const WindowCheck c = check_window(std::span<const double>(strain).first(40), x, 10, "mu");
+  EXPECT_FALSE(c.steady);
+  EXPECT_NE(c.reason.find("holds 40 samples of mu, fewer than the 50"), std::string::npos) << c.reason;
+}
+
 // Batch means on stationary AR(1): the mean square of the estimated error over many series equals the
 // known variance of the mean s^2/((1-a)^2 n) within 10 %, and the lag-1 check passes about 95 % of the time
 // when the batches are long against the correlation time (1/(1-a) = 2 samples here, batches of 2000).
@@ -163,5 +228,12 @@ TEST(SteadyState, RealRunStopsOnTarget) {
   EXPECT_LE(j["mu_err_reached"].get<double>(), 0.01);
   EXPECT_LT(j["mu_err"].get<double>(), 2 * 0.01);  // run.blocks = 10 batches of the same window
   EXPECT_LE(j["mu_batch_lag1"].get<double>(), j["mu_batch_lag1_limit"].get<double>());
+  // The window after the detected transient is a steady one: MSER-5 finds it, and mu has no significant trend.
+  EXPECT_EQ(j["steady"], true) << j["steady_reason"];
+  EXPECT_TRUE(j["steady_reason"].is_null());
+  EXPECT_EQ(j["mu_window_mser5"], true);
+  EXPECT_LT(std::abs(j["mu_trend"].get<double>()), j["mu_trend_limit"].get<double>() * j["mu_trend_err"].get<double>());
+  // Every sample of the window is in the average and in its count.
+  EXPECT_EQ(j["window_samples"], j["average_samples"]);
   std::filesystem::remove_all(dir);
 }

@@ -100,6 +100,11 @@ void say_summary(const std::string& dir) {
   else
     std::fprintf(stderr, "  mu = %s   phi_bulk = %s\n", with_err("mu", "mu_err").c_str(),
                  with_err("phi_bulk", "phi_bulk_err").c_str());
+  // Whether the averages are steady-state values (summary.json: steady, steady_reason).
+  if (j.contains("steady") && j["steady"].is_boolean())
+    std::fprintf(stderr, "  %s\n", j["steady"].get<bool>()
+                                      ? "steady: yes (MSER-5 finds the steady state, no significant trend of mu)"
+                                      : ("NOT STEADY: " + j.value("steady_reason", std::string("?"))).c_str());
   const bool viscous = j.contains("Iv") && j["Iv"].is_number() && j["Iv"].get<double>() > 0;  // 0: dry
   std::fprintf(stderr, "  %sI = %s, I_run = %s  (_run: at the plates' speed over the window)\n",
                viscous ? ("Iv = " + num("Iv") + ", Iv_run = " + num("Iv_run") + ";  ").c_str() : "",

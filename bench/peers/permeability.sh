@@ -17,7 +17,7 @@ py=/usr/bin/python3
 mkdir -p "$out"
 cd "$out"
 if [[ ! -f pack/run.h5 ]]; then
-  "$root/build/densus" run "$root/scenes/shear_dry.toml" --set run.strain=0.001 --out pack > pack.log 2>&1
+  "$root/build/densus" run "$root/scenes/shear_dry.toml" --set run.strain=0.001 --set run.average_from_strain=0 --out pack > pack.log 2>&1
 fi
 $py "$root/bench/peers/packings.py" random pack/run.h5 random.csv > /dev/null
 names=(random)

@@ -31,10 +31,54 @@ BlockMean block_average(const std::vector<double>& strain, const std::vector<dou
   return b;
 }
 
+SteadyVerdict steady_verdict(const Settings& s, const Observables& o) {
+  SteadyVerdict v;
+  if (!o.values.count("strain") || !o.values.count("mu")) {
+    v.reason = "no mu observed";
+    return v;
+  }
+  const std::vector<double>&strain = o["strain"], &mu = o["mu"];
+  std::vector<double> ws, wx;
+  for (std::size_t k = 0; k < mu.size() && k < strain.size(); ++k)
+    if (strain[k] >= s.average_from) {
+      ws.push_back(strain[k]);
+      wx.push_back(mu[k]);
+    }
+  v.mu = check_window(ws, wx, s.blocks, "mu");
+  v.have = !wx.empty();
+  if (!v.have) {
+    char b[160];
+    std::snprintf(b, sizeof b, "no samples in the averaging window: the run ended at strain %.4g, before "
+                  "run.average_from_strain = %.4g", strain.empty() ? 0.0 : strain.back(), s.average_from);
+    v.reason = b;
+    return v;
+  }
+  v.reason = v.mu.reason;
+  if (s.fluid_coupling && o.values.count("pore_pressure") && o.values.count("T_y")) {
+    std::vector<double> ratio;
+    for (std::size_t r = 0; r < o["T_y"].size(); ++r)
+      ratio.push_back(o["T_y"][r] != 0 ? o["pore_pressure"][r] / o["T_y"][r] : 0.0);
+    v.pore_ratio = block_average(strain, ratio, s.average_from, s.blocks);
+    if (v.pore_ratio.samples) {
+      v.fluid_checked = true;
+      v.fluid_relaxed = std::abs(v.pore_ratio.mean) <= std::max(0.02, 2 * v.pore_ratio.err);
+      if (!v.fluid_relaxed) {
+        char b[240];
+        std::snprintf(b, sizeof b, "the pore pressure has not relaxed: its window mean is %.3g +- %.2g of T_y (relaxed: "
+                      "within 0.02 or twice its error of zero)", v.pore_ratio.mean, v.pore_ratio.err);
+        v.reason += (v.reason.empty() ? "" : "; ") + std::string(b);
+      }
+    }
+  }
+  v.steady = v.mu.steady && v.fluid_relaxed;
+  return v;
+}
+
 // nlohmann-json writes NaN and infinities as null: what scripts test for "not measured".
-void write_summary_json(const std::string& path, const SummaryInput& in) {
+SteadyVerdict write_summary_json(const std::string& path, const SummaryInput& in) {
   const Settings& s = in.settings;
   const Observables& o = in.obs;
+  const SteadyVerdict verdict = steady_verdict(s, o);
   nlohmann::ordered_json j;
   j["scene"] = s.scene_name;
   j["status"] = in.status;
@@ -65,7 +109,7 @@ void write_summary_json(const std::string& path, const SummaryInput& in) {
     j["transient_detected"] = st.truncation.detected;
     j["transient_strain"] = st.truncation.detected ? in.stop.transient_strain : NAN;
     j["window_strain"] = {in.stop.window_from, in.stop.window_to};  // the window of every average here
-    j["window_samples"] = st.window.batches * long(st.window.per_batch);
+    j["window_samples"] = st.window.samples;
     j["mu_err_reached"] = st.window.batches > 1 ? st.window.err : NAN;
     j["mu_batch_lag1"] = st.window.batches > 1 ? st.window.lag1 : NAN;
     j["mu_batch_lag1_limit"] = lag1_limit(stopping_batches(s.blocks));
@@ -84,6 +128,14 @@ void write_summary_json(const std::string& path, const SummaryInput& in) {
   j["phi_err"] = phi.samples ? phi.err : NAN;
   j["phi_bulk"] = mean(phib);
   j["phi_bulk_err"] = phib.samples ? phib.err : NAN;
+  // Whether these are steady-state values (steady_verdict): null when the window holds no sample.
+  j["steady"] = verdict.have ? nlohmann::ordered_json(verdict.steady) : nlohmann::ordered_json(nullptr);
+  j["steady_reason"] = verdict.steady ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(verdict.reason);
+  j["mu_window_mser5"] = verdict.have ? nlohmann::ordered_json(verdict.mu.mser_detected) : nlohmann::ordered_json(nullptr);
+  const bool trend = verdict.have && verdict.mu.trend_limit > 0;
+  j["mu_trend"] = trend ? verdict.mu.trend : NAN;  // d mu / d strain over the window
+  j["mu_trend_err"] = trend ? verdict.mu.trend_err : NAN;
+  j["mu_trend_limit"] = trend ? verdict.mu.trend_limit : NAN;  // |trend| / err above it: drifting
   j["T_x"] = mean(Tx);
   j["T_y"] = mean(Ty);
   // The numbers actually run over the window: the plates keep the speed V set at the start of the shear,
@@ -116,7 +168,7 @@ void write_summary_json(const std::string& path, const SummaryInput& in) {
     j["mean_dt_D"] = mean(dtD);
     j["lubrication_pairs"] = s.triangulation ? "triangulation" : "cutoff";
   }
-  // Warnings (issue 11): the set-up's sentences, then the run-time ones with where they happened, and the
+  // Warnings: the set-up's sentences, then the run-time ones with where they happened, and the
   // largest overlap the guards saw (a run can end "ok" with it above run.warn_overlap: it says so here).
   j["warnings"] = s.warnings;
   auto warning = [](const RunWarning& w) {
@@ -137,7 +189,7 @@ void write_summary_json(const std::string& path, const SummaryInput& in) {
   }
   j["prepare_steps"] = in.prepare_steps;
   j["neighbour_builds"] = in.neighbour_builds;
-  // Long-run health (issue 11, item 7): the process's peak resident set (Linux ru_maxrss is in KiB).
+  // Long-run health: the process's peak resident set (Linux ru_maxrss is in KiB).
   struct rusage ru {};
   j["peak_rss_bytes"] = getrusage(RUSAGE_SELF, &ru) == 0 ? nlohmann::ordered_json(int64_t(ru.ru_maxrss) * 1024)
                                                          : nlohmann::ordered_json(nullptr);
@@ -167,14 +219,10 @@ void write_summary_json(const std::string& path, const SummaryInput& in) {
     // Whether the coupled state has relaxed over the window: the mean pore pressure against the normal
     // stress the plates carry (the suction of the start-up transient drains on the cell's consolidation
     // time; docs/pore_flow.md section 6). Relaxed: |p| / T_y within 0.02, or within twice its error.
-    std::vector<double> ratio;
-    if (have && o.values.count("pore_pressure"))
-      for (std::size_t r = 0; r < o["T_y"].size(); ++r)
-        ratio.push_back(o["T_y"][r] != 0 ? o["pore_pressure"][r] / o["T_y"][r] : 0.0);
-    const BlockMean pt = have ? block_average(o["strain"], ratio, s.average_from, s.blocks) : BlockMean{NAN, NAN, 0};
+    const BlockMean& pt = verdict.pore_ratio;
     j["pore_pressure_over_T_y"] = mean(pt);
     j["pore_pressure_over_T_y_err"] = pt.samples ? pt.err : NAN;
-    j["fluid_relaxed"] = pt.samples ? nlohmann::json(std::abs(pt.mean) <= std::max(0.02, 2 * pt.err)) : nlohmann::json();
+    j["fluid_relaxed"] = verdict.fluid_checked ? nlohmann::json(verdict.fluid_relaxed) : nlohmann::json();
     j["flow_fallback_factorisations"] = in.flow_fallbacks;
     j["flow_worst_relative_shift"] = in.flow_worst_shift;
     j["flow_first_fallback_step"] = in.flow_first_fallback_step;
@@ -206,6 +254,7 @@ void write_summary_json(const std::string& path, const SummaryInput& in) {
     }
   }
   h5::commit_file(path + ".tmp", path);  // fsync + rename: summary.json is the old one or the new one, whole
+  return verdict;
 }
 
 }  // namespace densus

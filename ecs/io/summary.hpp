@@ -43,12 +43,26 @@ struct SummaryInput {
 
 struct BlockMean {
   double mean = 0, err = 0;
-  long samples = 0;
+  long samples = 0;  // every sample of the window: the mean and the blocks cover them all (batch_means)
 };
 // Mean of the samples whose strain >= from, with the standard error from `blocks` contiguous blocks
 // (Flyvbjerg & Petersen 1989): blocks long against the correlation strain give honest error bars.
 BlockMean block_average(const std::vector<double>& strain, const std::vector<double>& x, double from, long blocks);
 
-void write_summary_json(const std::string& path, const SummaryInput& in);
+// Whether the averages can be trusted as steady-state values: the mu window passes check_window
+// (ecs/steady_state.hpp: MSER-5 finds its steady part, no significant trend), and in a coupled run the pore
+// pressure has relaxed (the window's mean p / T_y within 0.02, or within twice its error, of zero).
+struct SteadyVerdict {
+  bool have = false;  // the window holds samples (otherwise steady is unknown: null in summary.json)
+  WindowCheck mu;
+  bool fluid_checked = false, fluid_relaxed = true;
+  BlockMean pore_ratio{NAN, NAN, 0};  // coupled: p / T_y over the window
+  bool steady = false;
+  std::string reason;  // why not (or why unknown); empty when steady
+};
+SteadyVerdict steady_verdict(const Settings& s, const Observables& o);
+
+// Writes summary.json (aside, then renamed) and returns the steady verdict it recorded.
+SteadyVerdict write_summary_json(const std::string& path, const SummaryInput& in);
 
 }  // namespace densus
