@@ -191,6 +191,9 @@ if(DENSUS_TESTS)
                    -n --quiet)
   set_tests_properties(reproduce_workflow PROPERTIES TIMEOUT 300)
   set_tests_properties(reproduce_plan PROPERTIES TIMEOUT 120 ENVIRONMENT DENSUS=$<TARGET_FILE:densus>)
+  # tools/sweep with the real binary: a two-point sweep (N = 150), its sweep.csv and its plot read back.
+  add_test(NAME sweep_plot COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/sweep/test_sweep_plot.py)
+  set_tests_properties(sweep_plot PROPERTIES TIMEOUT 300 ENVIRONMENT "DENSUS=$<TARGET_FILE:densus>;MPLBACKEND=Agg")
   # run.xdmf read back by the reference XDMF 3 library (Debian libxdmf-dev, serial build).
   find_path(XDMF_INCLUDE Xdmf.hpp)
   find_library(XDMF_LIB Xdmf PATHS /usr/lib/x86_64-linux-gnu/xdmf/serial NO_DEFAULT_PATH)

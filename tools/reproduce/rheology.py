@@ -4,8 +4,10 @@
   tools/reproduce/rheology.py table CSV [CSV ...]
       Markdown tables: Iv, mu +- err, mu_B, deviation, phi +- err, phi_B, deviation, phi_bulk, the stress
       parts over T_y, and the Iv where lubrication (normal + shear) overtakes contacts.
-  tools/reproduce/rheology.py plot CSV [CSV ...] --out FIG.png [--labels A,B,...] [--x Iv]
-      mu and phi against Iv for each CSV, with the law.
+  tools/reproduce/rheology.py plot CSV [CSV ...] --out FIG.png [--labels A,B,...] [--x Iv_run]
+      mu and phi_bulk against Iv_run (the Iv the run went at; --x Iv for the nominal one) for each CSV, with the
+      law at the same Iv; runs whose summary.json says steady = false are crossed out; the points also go to
+      FIG.json.
 
 A CSV has one row per run (the flat keys of its summary.json, plus label and exit_code), as written by
 `collect` (tools/reproduce and tools/sweep). Debian's /usr/bin/python3 (numpy, matplotlib).
@@ -46,7 +48,8 @@ def read_csv(path):
 
 
 def collect(run_dirs, path, labels=None, extra=None):
-    """One CSV row per run directory: its summary.json (empty if the run failed) plus label and extras."""
+    """One CSV row per run directory: its summary.json (empty if the run failed) plus label and extras
+    (extra: {run_dir: {column: value}}, placed right after run, label and exit_code)."""
     rows = []
     for k, d in enumerate(run_dirs):
         row = {}
@@ -60,7 +63,9 @@ def collect(run_dirs, path, labels=None, extra=None):
         row["exit_code"] = 0 if row.get("status") == "ok" else 1
         row.update((extra or {}).get(d, {}))
         rows.append(row)
-    keys = ["run", "label", "exit_code"]
+    keys = ["run", "label", "exit_code"]  # then the extras (a sweep's swept keys), then summary.json's keys
+    for d in run_dirs:
+        keys += [k for k in (extra or {}).get(d, {}) if k not in keys]
     for r in rows:
         keys += [k for k in r if k not in keys]
     with open(path, "w", newline="") as f:
@@ -120,30 +125,90 @@ def save_figure(fig, out, dpi=120):
     _pyplot().close(fig)
 
 
-def plot_mu_phi(csvs, out, labels=(), x="Iv"):
-    """mu and phi against Iv for each CSV, with Boyer's law."""
+def steady_flag(row):
+    """summary.json's `steady` in a CSV row: True, False, or None (not recorded, or no window)."""
+    v = str(row.get("steady", "")).strip().lower()
+    return True if v == "true" else False if v == "false" else None
+
+
+def series_label(path, rows):
+    """The legend of one CSV: its label column, else what its sweep varied (DIR/sweep.json beside it), else
+    the name of its directory."""
+    if rows and rows[0].get("label"):
+        return rows[0]["label"]
+    try:
+        with open(os.path.join(os.path.dirname(os.path.abspath(path)), "sweep.json")) as f:
+            spec = json.load(f)
+        scene = os.path.splitext(os.path.basename(spec.get("scene", "")))[0]
+        keys = ", ".join(spec.get("grid", {}))
+        return f"{scene}: {keys}" if keys else scene
+    except (OSError, ValueError, AttributeError):
+        return os.path.basename(os.path.dirname(os.path.abspath(path))) or os.path.basename(path)
+
+
+def plot_points(csvs, labels=(), x="Iv_run"):
+    """The points plot_mu_phi draws, per CSV: label, and per run x, Iv, mu, mu_err, phi_bulk, phi_bulk_err,
+    steady. Raises ValueError naming the CSV and the column when one it needs is missing."""
+    series = []
+    for k, path in enumerate(csvs):
+        all_rows = read_csv(path)
+        if all_rows:
+            for key in (x, "mu", "mu_err", "phi_bulk", "phi_bulk_err"):
+                if key not in all_rows[0]:
+                    hint = " (a CSV of an older densus: give --x Iv for the nominal Iv)" if key == "Iv_run" else ""
+                    raise ValueError(f"{path}: no column '{key}'{hint}")
+        rows = sorted(ok_rows(path), key=lambda r: num(r, x))
+        label = labels[k] if k < len(labels) and labels[k] else series_label(path, rows)
+        pts = [{"run": r.get("run", ""), "x": num(r, x), "Iv": num(r, "Iv"), "mu": num(r, "mu"),
+                "mu_err": num(r, "mu_err"), "phi_bulk": num(r, "phi_bulk"), "phi_bulk_err": num(r, "phi_bulk_err"),
+                "steady": steady_flag(r)} for r in rows]
+        series.append({"csv": path, "label": label, "points": pts})
+    return series
+
+
+def plot_mu_phi(csvs, out, labels=(), x="Iv_run"):
+    """mu and phi_bulk (error bars mu_err, phi_bulk_err) against x for each CSV, with Boyer's law at the same x.
+    x defaults to Iv_run, the viscous number the plates' speed gave over the window (the nominal Iv overstates
+    it as the packing dilates). Points whose summary.json says steady = false are drawn open and crossed out.
+    Also writes the plotted points to OUT with the extension .json; returns them (plot_points)."""
     import numpy as np
     plt = _pyplot()
+    series = plot_points(csvs, labels, x)
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
     xmax = 0.0
-    for k, path in enumerate(csvs):
-        rows = sorted(ok_rows(path), key=lambda r: num(r, x))
-        xs = np.array([num(r, x) for r in rows])
-        label = labels[k] if k < len(labels) else (rows[0]["label"] if rows and rows[0]["label"] else path)
-        err = lambda key: np.nan_to_num(np.array([num(r, key) for r in rows]), nan=0.0)  # noqa: E731
-        a1.errorbar(xs, [num(r, "mu") for r in rows], yerr=err("mu_err"), fmt="o-", ms=4, capsize=2, label=label)
-        a2.errorbar(xs, [num(r, "phi") for r in rows], yerr=err("phi_err"), fmt="o-", ms=4, capsize=2, label=label)
-        xmax = max(xmax, float(np.nanmax(xs)) if len(xs) else 0)
+    flagged = set()  # the axes whose legend already has the "not steady" entry
+    for sr in series:
+        pts = sr["points"]
+        xs = np.array([p["x"] for p in pts], dtype=float)
+        bad = np.array([p["steady"] is False for p in pts], dtype=bool)
+        for ax, key in ((a1, "mu"), (a2, "phi_bulk")):
+            ys = np.array([p[key] for p in pts], dtype=float)
+            yerr = np.nan_to_num(np.array([p[key + "_err"] for p in pts], dtype=float), nan=0.0)
+            bars = ax.errorbar(xs, ys, yerr=yerr, fmt="o-", ms=4, capsize=2, label=sr["label"])
+            if bad.any():
+                ax.plot(xs[bad], ys[bad], "o", ms=8, mfc="white", mec=bars.lines[0].get_color(), zorder=3)
+                ax.plot(xs[bad], ys[bad], "x", ms=7, color="red", zorder=4,
+                        label=None if ax in flagged else "not steady (summary.json)")
+                flagged.add(ax)
+        if np.isfinite(xs).any():
+            xmax = max(xmax, float(np.nanmax(xs)))
     iv = np.linspace(1e-4, max(xmax, 0.1) * 1.05, 300)
     a1.plot(iv, boyer_mu(iv), "k--", label="Boyer et al. 2011")
     a2.plot(iv, boyer_phi(iv), "k--", label="Boyer et al. 2011")
-    a1.set_xlabel("$I_v$")
+    xlabel = {"Iv_run": "$I_v$ at the plates' speed over the window (Iv_run)", "Iv": "nominal $I_v$ (Iv)"}.get(x, x)
+    a1.set_xlabel(xlabel)
     a1.set_ylabel(r"$\mu = T_x/T_y$")
-    a2.set_xlabel("$I_v$")
-    a2.set_ylabel(r"$\phi$")
+    a2.set_xlabel(xlabel)
+    a2.set_ylabel(r"$\phi$ of the bulk (central half of the gap)")
     a1.legend(fontsize=8)
     a2.legend(fontsize=8)
     save_figure(fig, out)
+    sidecar = os.path.splitext(out)[0] + ".json"
+    finite = [{**sr, "points": [{k: (None if isinstance(v, float) and v != v else v) for k, v in p.items()}
+                                for p in sr["points"]]} for sr in series]  # NaN is not JSON: null
+    with open(sidecar, "w") as f:
+        json.dump({"x": x, "y": ["mu", "phi_bulk"], "series": finite}, f, indent=1)
+    return series
 
 
 def plot_stress_split(path, out):
@@ -174,13 +239,16 @@ def main(argv):
     q.add_argument("csv", nargs="+")
     q.add_argument("--out", required=True)
     q.add_argument("--labels", default="")
-    q.add_argument("--x", default="Iv")
+    q.add_argument("--x", default="Iv_run")
     a = p.parse_args(argv)
     if a.cmd == "table":
         for path in a.csv:
             print(table(path))
     else:
-        plot_mu_phi(a.csv, a.out, a.labels.split(",") if a.labels else [], a.x)
+        try:
+            plot_mu_phi(a.csv, a.out, a.labels.split(",") if a.labels else [], a.x)
+        except (OSError, ValueError) as e:
+            sys.exit(f"rheology: {e}")
         print(f"rheology: wrote {a.out}")
     return 0
 
