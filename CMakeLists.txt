@@ -80,6 +80,7 @@ add_library(densus_core STATIC
   ecs/io/particle_files.cpp
   ecs/io/snapshot.cpp
   ecs/io/restart.cpp
+  ecs/io/restart_plan.cpp
   ecs/io/summary.cpp
   ecs/settings.cpp
   ecs/time_step.cpp

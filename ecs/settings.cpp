@@ -55,15 +55,6 @@ Settings derive_settings(const Scene& s) {
   else
     t.strain = s.real("run.strain");
   t.average_from = s.real("run.average_from_strain");
-  // A strain cap at or before the window's start leaves no sample to average (mu null): refused here, at check time.
-  if (t.steps < 0 && !(t.strain > t.average_from)) {
-    std::ostringstream e;
-    e << s.at("run.strain") << "run.strain = " << t.strain << " does not pass run.average_from_strain = "
-      << t.average_from << " (" << (s.where.count("run.average_from_strain") ? s.where.at("run.average_from_strain")
-                                                                            : std::string("its default"))
-      << "): the averaging window would be empty. Raise run.strain or lower run.average_from_strain";
-    throw SceneError(e.str());
-  }
   t.blocks = s.integer("run.blocks");
   t.target_mu_err = s.real("run.target_mu_err");
   t.target_mu_rel_err = s.real("run.target_mu_rel_err");
@@ -137,6 +128,15 @@ Settings derive_settings(const Scene& s) {
     throw SceneError(s.at("fluid.rebuild_lag") + "a lagged network build needs fluid.rebuild = \"edges\"");
   t.flow.gradient = {s.real("fluid.gradient_x"), 0, s.real("fluid.gradient_z")};
   return t;
+}
+
+void check_averaging_window(const Scene& s, const Settings& t) {
+  if (t.steps >= 0 || t.strain > t.average_from) return;
+  std::ostringstream e;
+  e << s.at("run.strain") << "run.strain = " << t.strain << " does not pass run.average_from_strain = " << t.average_from
+    << " (" << (s.where.count("run.average_from_strain") ? s.where.at("run.average_from_strain") : std::string("its default"))
+    << "): the averaging window would be empty. Raise run.strain or lower run.average_from_strain";
+  throw SceneError(e.str());
 }
 
 std::string describe(const Settings& s) {

@@ -65,6 +65,9 @@ struct Settings {
 // The scene-only part (no particles needed); derive_from_particles (ecs/time_step.hpp) completes it.
 Settings derive_settings(const Scene& scene);
 std::string describe(const Settings& s);  // `densus check` text
+// A strain cap (run.strain) at or before the start of the averaging window (run.average_from_strain) leaves no
+// sample to average: SceneError naming both keys (the Simulation checks it, so `densus check` does too).
+void check_averaging_window(const Scene& scene, const Settings& settings);
 
 // Predicates for the schedule (System::enabled, Access::when).
 inline bool always(const Settings&) { return true; }

@@ -16,6 +16,7 @@
 
 #include <unistd.h>
 
+#include "ecs/io/restart_plan.hpp"
 #include "ecs/io/snapshot.hpp"
 #include "ecs/io/summary.hpp"
 #include "ecs/io/xdmf.hpp"
@@ -90,6 +91,7 @@ const char* signal_name(int sig) { return sig == SIGINT ? "SIGINT" : sig == SIGT
 
 Simulation::Simulation(Scene scene, RunOptions opt) : scene_(std::move(scene)), opt_(std::move(opt)) {
   set_ = derive_settings(scene_);
+  if (opt_.restart.empty()) check_averaging_window(scene_, set_);  // a restart's: after its own checks (run)
 }
 
 Simulation::~Simulation() = default;
@@ -140,9 +142,10 @@ SteadyState Simulation::mu_steady_state() const {
   // sample of the sheared state: a continued run whose transient is too short to be detected would average it in.
   const std::span<const double> mu(it->second);
   const auto st_it = w_.obs.values.find("strain");
+  // After a restart that changed the physics, the rows up to the restart belong to the other regime.
   std::size_t skip = 0;
   if (st_it != w_.obs.values.end())
-    while (skip < mu.size() && skip < st_it->second.size() && st_it->second[skip] <= 0) ++skip;
+    while (skip < mu.size() && skip < st_it->second.size() && st_it->second[skip] <= window_floor_) ++skip;
   SteadyState st = steady_state(mu.subspan(skip), stopping_batches(set_.blocks), set_.target_mu_err);
   st.truncation.start += skip;  // an index into the whole series, as the summary reads it
   const long batches = stopping_batches(set_.blocks);
@@ -176,6 +179,45 @@ SteadyState Simulation::mu_steady_state() const {
   return st;
 }
 
+// The accepted changes of a restart (plan_restart refused the others): said in the log; a change of the physics
+// starts the averaging window (and the stopping rule's series) at the restart strain at the earliest, and a new
+// shear rate is given to the plates (their speed is part of the saved state).
+void Simulation::apply_restart_changes(Progress& progress) {
+  const RestartPlan& plan = *restart_;
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "restart: continuing %s from %s step %lld (strain %.6g)",
+                plan.point.files.run.c_str(), w_.phase == Phase::shear ? "shear" : "preparation",
+                (long long)w_.step, w_.strain);
+  progress.say(buf);
+  if (const std::string run = plan.list(RestartKind::run); !run.empty()) progress.say("restart: also changed: " + run);
+  if (!plan.physics_changed()) return;
+  std::string said = "restart: the physics changes here: " + plan.list(RestartKind::physics);
+  if (w_.phase == Phase::shear) {
+    Settings before = derive_settings(plan.stored);
+    derive_from_particles(plan.stored, w_.p, before);
+    if (before.shear_rate != set_.shear_rate) {
+      const double H = w_.plates[1].y - w_.plates[0].y;
+      w_.plate_speed = before.shear_rate > 0 ? w_.plate_speed * (set_.shear_rate / before.shear_rate) : set_.shear_rate * H;
+      if (set_.lees_edwards) w_.box.le_speed = w_.plate_speed;
+      for (int k = 0; k < 2; ++k) w_.plates[k].vel.x = (k == 0 ? -0.5 : 0.5) * w_.plate_speed;
+      std::snprintf(buf, sizeof buf, " (the plates' shear rate %.6g -> %.6g 1/s)", before.shear_rate, set_.shear_rate);
+      said += buf;
+    }
+    if (before.viscosity != set_.viscosity) {  // fluid.viscous_number: eta follows the rate and the normal stress
+      std::snprintf(buf, sizeof buf, " (viscosity %.6g -> %.6g Pa s)", before.viscosity, set_.viscosity);
+      said += buf;
+    }
+    // after the restart strain: its own row is the last one of the earlier physics
+    const double from = std::max(set_.average_from, std::nextafter(w_.strain, INFINITY));
+    std::snprintf(buf, sizeof buf, "; the averages start after strain %.6g (run.average_from_strain = %.6g)", from,
+                  set_.average_from);
+    said += buf;
+    set_.average_from = from;
+    window_floor_ = w_.strain;
+  }
+  progress.say(said);
+}
+
 std::map<std::string, double> Simulation::timings() const {
   std::map<std::string, double> t = sched_.seconds();
   if (meshed(set_)) t["triangulation"] = w_.triangulation_seconds;  // part of "neighbours"
@@ -203,6 +245,14 @@ void Simulation::run() {
                             std::to_string(cores));
   if (nthreads > 0) threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(nthreads));
 
+  // A restart's changes are checked before anything is written (ecs/io/restart_plan.hpp): a refused key, a
+  // strain already passed or a run that cannot be continued leaves no output directory behind.
+  restart_.reset();
+  window_floor_ = 0;
+  if (!opt_.restart.empty()) {
+    restart_ = std::make_unique<RestartPlan>(plan_restart(opt_.restart, scene_));
+    check_averaging_window(scene_, set_);
+  }
   std::filesystem::create_directories(opt_.out_dir);
   Progress progress(set_, opt_.quiet);
   double shear_wall = 0;
@@ -225,6 +275,7 @@ void Simulation::run() {
       w_.obs.step = restart.observed_steps;
       w_.obs.time = restart.observed_times;
       w_.obs.values = restart.observables;
+      apply_restart_changes(progress);
     } else if (w_.p.size() == 0) {
       setup_particles();
     } else if (sched_.systems().empty()) {
@@ -242,6 +293,11 @@ void Simulation::run() {
       std::filesystem::remove(std::filesystem::path(opt_.out_dir) / stale, ec);
     }
     out_ = std::make_unique<RunFile>(opt_.out_dir + "/run.h5", scene_.to_toml(), set_.scene_name);
+    if (restart_) {  // the earlier legs' frames stay reachable from this run.h5: /history/previous
+      const RestartPoint& pt = restart_->point;
+      out_->link_history(pt.files.run, pt.step, pt.strain, pt.time, restart_->list(RestartKind::physics),
+                         restart_->list(RestartKind::run));
+    }
     const Observables& o = w_.obs;
     for (std::size_t r = 0; r < o.step.size(); ++r)
       for (const auto& [n, v] : o.values) out_->observe(n, o.step[r], o.time[r], v[r]);
@@ -418,6 +474,7 @@ SteadyVerdict Simulation::write_summary(const std::string& status, const std::st
   in.flow_worst_shift = w_.fluid.worst_relative_shift;
   in.flow_first_fallback_step = w_.fluid.first_fallback_step;
   in.health = &w_.health;
+  in.restart = restart_.get();
   return write_summary_json(opt_.out_dir + "/summary.json", in);
 }
 

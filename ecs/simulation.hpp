@@ -17,6 +17,7 @@
 namespace densus {
 
 struct SteadyVerdict;  // ecs/io/summary.hpp
+struct RestartPlan;    // ecs/io/restart_plan.hpp
 
 struct RunOptions {
   std::string out_dir = "out";
@@ -64,6 +65,7 @@ class Simulation {
   SteadyVerdict write_summary(const std::string& status, const std::string& error, double shear_wall,
                               const std::string& guard = "");
   void write_run_xdmf(class Progress& progress);
+  void apply_restart_changes(class Progress& progress);
 
   Scene scene_;
   RunOptions opt_;
@@ -76,6 +78,8 @@ class Simulation {
   std::size_t checked_rows_ = 0;  // observation rows the stopping rule has seen
   std::string stop_reason_;       // "target_mu_err", "strain" or "steps" once done
   int interrupted_ = 0;           // SIGINT or SIGTERM, once the run stopped on one
+  std::unique_ptr<RestartPlan> restart_;  // what --restart continues and what it changes
+  double window_floor_ = 0;       // the stopping rule reads mu after this strain (a restart's changed physics)
 };
 
 }  // namespace densus

@@ -213,6 +213,13 @@ TEST(RunCli, AFinishedRunIsNeverOverwritten) {
   ASSERT_FALSE(frames.empty());
   EXPECT_GT(frames.front(), 300) << "the new leg's frames follow the replaced state";
   EXPECT_EQ(read_steps(a / "run.h5", "observables/mu/step").front(), 0) << "the observables of both legs";
+  {  // the earlier leg it replaced is not linked as /history/previous (that would be this very file)
+    const hid_t f = H5Fopen((a / "run.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    EXPECT_GT(H5Lexists(f, "/history", H5P_DEFAULT), 0);
+    EXPECT_EQ(H5Lexists(f, "/history/previous", H5P_DEFAULT), 0);
+    H5Fclose(f);
+  }
   fs::remove_all(d);
 }
 

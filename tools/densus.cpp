@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "ecs/io/h5.hpp"
+#include "ecs/io/restart_plan.hpp"
 #include "ecs/io/scene.hpp"
 #include "ecs/io/snapshot.hpp"
 #include "ecs/simulation.hpp"
@@ -109,10 +110,31 @@ void say_summary(const std::string& dir) {
   std::fprintf(stderr, "  %sI = %s, I_run = %s  (_run: at the plates' speed over the window)\n",
                viscous ? ("Iv = " + num("Iv") + ", Iv_run = " + num("Iv_run") + ";  ").c_str() : "",
                num("I").c_str(), num("I_run").c_str());
+  if (j.contains("restart_from")) {
+    std::string changed;
+    for (const auto& [key, v] : j["restart_changes"].items())
+      changed += (changed.empty() ? "" : ", ") + key + " " + v[0].get<std::string>() + " -> " + v[1].get<std::string>();
+    std::fprintf(stderr, "  continued from %s at strain %s%s%s\n", j["restart_from"].get<std::string>().c_str(),
+                 num("restart_strain", "%.4g").c_str(), changed.empty() ? "" : ": ", changed.c_str());
+    if (!j["restart_physics_changes"].empty())
+      std::fprintf(stderr, "  the physics changed there: the averages start at strain %s\n",
+                   num("average_from_strain", "%.4g").c_str());
+  }
   std::fprintf(stderr, "  the whole record: %s/summary.json\n", dir.c_str());
 }
 
 int check(const Scene& scene, const RunOptions& opt) {
+  if (!opt.restart.empty()) {  // what the restart would change (refused keys and passed strains throw here)
+    const RestartPlan plan = plan_restart(opt.restart, scene);
+    std::printf("restart: %s at %s step %lld (strain %.6g)\n", plan.point.files.run.c_str(),
+                plan.point.phase == Phase::shear ? "shear" : "preparation", (long long)plan.point.step,
+                plan.point.strain);
+    if (plan.physics_changed())
+      std::printf("restart: the physics changes: %s (the averages start at the restart at the earliest)\n",
+                  plan.list(RestartKind::physics).c_str());
+    if (const std::string run = plan.list(RestartKind::run); !run.empty()) std::printf("restart: also changed: %s\n", run.c_str());
+    check_averaging_window(scene, derive_settings(scene));
+  }
   Simulation sim(scene, opt);
   sim.setup_particles();
   std::fputs(describe(sim.settings()).c_str(), stdout);

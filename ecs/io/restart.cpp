@@ -4,21 +4,88 @@
 #include <filesystem>
 
 #include "ecs/io/h5_tables.hpp"
+#include "ecs/io/scene.hpp"
 #include "ecs/io/snapshot.hpp"
 #include "ecs/particle_order.hpp"
 
 namespace densus {
 using namespace h5_tables;
 
+namespace {
+namespace fs = std::filesystem;
+
+// Whether `path` is an HDF5 file densus wrote a run into: an HDF5 file with /parameters and its `scene`.
+void check_run_file(const std::string& path) {
+  if (H5Fis_hdf5(path.c_str()) <= 0)
+    throw SceneError(path + " is not an HDF5 file: --restart takes a densus run (its output directory, its run.h5 or "
+                     "its restart.h5)");
+  auto f = h5::open_file(path);
+  if (H5Lexists(f.id(), "/parameters", H5P_DEFAULT) <= 0 ||
+      H5Aexists_by_name(f.id(), "/parameters", "scene", H5P_DEFAULT) <= 0)
+    throw SceneError(path + " is not a densus run: it has no /parameters scene (a densus run.h5 holds /h5md, "
+                     "/parameters with the scene, /observables and /restart)");
+}
+
+// The particle frames of a run.h5 (0 without any) and the step of the last.
+std::pair<std::size_t, int64_t> frames(hid_t run) {
+  if (!h5::exists(run, "/particles/grains/position/step")) return {0, -1};
+  const auto steps = h5::read_int(run, "/particles/grains/position/step");
+  return {steps.size(), steps.empty() ? -1 : steps.back()};
+}
+
+// Says what is wrong when the state file of `f` holds no /restart group.
+void check_state(const RestartFiles& f) {
+  const bool beside = f.state != f.run;  // restart.h5 beside run.h5 (else an older run.h5 holding /restart itself)
+  if (beside && fs::exists(f.state)) {
+    if (H5Fis_hdf5(f.state.c_str()) <= 0) throw SceneError(f.state + " is not an HDF5 file: not a densus restart state");
+    auto sf = h5::open_file(f.state);
+    if (H5Lexists(sf.id(), "/restart", H5P_DEFAULT) <= 0 || H5Oexists_by_name(sf.id(), "/restart", H5P_DEFAULT) <= 0)
+      throw SceneError(f.state + " holds no /restart group: not a densus restart state");
+    return;
+  }
+  auto rf = h5::open_file(f.run);
+  H5L_info_t link{};
+  const bool linked = H5Lexists(rf.id(), "/restart", H5P_DEFAULT) > 0 &&
+                      H5Lget_info(rf.id(), "/restart", &link, H5P_DEFAULT) >= 0;
+  if (linked && link.type != H5L_TYPE_EXTERNAL && H5Oexists_by_name(rf.id(), "/restart", H5P_DEFAULT) > 0) return;
+  const std::string state = (fs::path(f.run).parent_path() / "restart.h5").string();
+  if (!linked && !beside)
+    throw SceneError(f.run + " has no /restart state and there is no " + state + ": nothing to continue from");
+  const auto [n, last] = frames(rf.id());
+  if (n > 0)
+    throw SceneError(state + " is missing: " + f.run + " keeps its restart state there (its /restart links to it), and "
+                     "the run saved it (run.h5 holds " + std::to_string(n) + " particle frames, the last at step " +
+                     std::to_string(last) + "). Copy restart.h5 together with run.h5");
+  throw SceneError(state + " is missing: " + f.run + " keeps its restart state there (its /restart links to it); the "
+                   "run holds no particle frame, so it stopped before it saved a state, or restart.h5 was not copied "
+                   "with run.h5");
+}
+}  // namespace
+
 RestartFiles find_restart(const std::string& arg) {
-  namespace fs = std::filesystem;
   const fs::path p(arg);
-  if (fs::is_directory(p)) return {(p / "run.h5").string(), (p / "restart.h5").string()};
+  std::error_code ec;
+  if (!fs::exists(p, ec))
+    throw SceneError("--restart " + arg + ": no such file or directory (give the output directory of a run, its "
+                     "run.h5 or its restart.h5)");
+  RestartFiles f;
   const fs::path dir = p.parent_path();
-  if (p.filename() == "restart.h5") return {(dir / "run.h5").string(), arg};
-  const fs::path state = dir / "restart.h5";
-  if (fs::exists(state)) return {arg, state.string()};
-  return {arg, arg};  // an older run.h5 holds /restart itself (or the error below says there is none)
+  if (fs::is_directory(p, ec)) {
+    f = {(p / "run.h5").string(), (p / "restart.h5").string()};
+    if (!fs::exists(f.run, ec))
+      throw SceneError("--restart " + arg + ": the directory holds no run.h5 (not the output directory of a densus run)");
+  } else if (p.filename() == "restart.h5") {
+    f = {(dir / "run.h5").string(), arg};
+    if (!fs::exists(f.run, ec))
+      throw SceneError(f.run + " is missing: a restart needs the run.h5 beside " + arg +
+                       " (the run's scene and observables; copy the two together)");
+  } else {
+    const fs::path state = dir / "restart.h5";
+    // an older run.h5 holds /restart itself (check_state says what is wrong when it does not)
+    f = fs::exists(state, ec) ? RestartFiles{arg, state.string()} : RestartFiles{arg, arg};
+  }
+  check_run_file(f.run);
+  return f;
 }
 
 std::string read_scene_toml(const std::string& arg) {
@@ -28,14 +95,24 @@ std::string read_scene_toml(const std::string& arg) {
   return h5::attr_string(par.id(), "scene");
 }
 
+RestartPoint read_restart_point(const std::string& arg) {
+  RestartPoint pt;
+  pt.files = find_restart(arg);
+  check_state(pt.files);
+  auto sf = h5::open_file(pt.files.state);
+  auto r = h5::group(sf.id(), "/restart");
+  pt.phase = Phase(h5::attr_int(r.id(), "phase"));
+  pt.step = h5::attr_int(r.id(), "step");
+  pt.strain = h5::attr_double(r.id(), "strain");
+  pt.time = h5::attr_double(r.id(), "time");
+  return pt;
+}
+
 RestartData load_restart(const std::string& arg, World& w) {
   const RestartFiles files = find_restart(arg);
+  check_state(files);
   auto f = h5::open_file(files.run);
-  if (!std::filesystem::exists(files.state))
-    throw h5::Error(files.state + ": no restart state (no snapshot was written)");
   auto sf = h5::open_file(files.state);
-  if (H5Lexists(sf.id(), "/restart", H5P_DEFAULT) <= 0 || H5Oexists_by_name(sf.id(), "/restart", H5P_DEFAULT) <= 0)
-    throw h5::Error(files.state + ": no /restart state (no snapshot was written)");
   RestartData out;
   auto r = h5::group(sf.id(), "/restart");
   w.phase = Phase(h5::attr_int(r.id(), "phase"));

@@ -38,6 +38,35 @@ RunFile::RunFile(const std::string& path, const std::string& scene_toml, const s
   h5::flush(file_.id());
 }
 
+void RunFile::link_history(const std::string& previous_run, int64_t step, double strain, double time,
+                           const std::string& physics_changed, const std::string& run_changed) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path before = fs::weakly_canonical(fs::absolute(previous_run), ec);
+  const fs::path here = fs::weakly_canonical(fs::absolute(path_), ec).parent_path();
+  // Relative to this file's directory (HDF5 resolves an external link's relative name there first): the two runs
+  // can move together; previous_run_absolute finds it when only this one moved.
+  const std::string rel = before.lexically_relative(here).string();
+  auto h = h5::group(file_.id(), "/history");
+  h5::attr(h.id(), "restart_step", step);
+  h5::attr(h.id(), "restart_strain", strain);
+  h5::attr(h.id(), "restart_time", time);
+  h5::attr(h.id(), "physics_changed", physics_changed);
+  h5::attr(h.id(), "run_changed", run_changed);
+  if (before == fs::weakly_canonical(fs::absolute(path_), ec)) {
+    // a restart in place (--overwrite): the earlier leg's frames are what this file replaced
+    h5::attr(h.id(), "previous_run", std::string("(replaced by this run, --overwrite)"));
+    h5::flush(file_.id());
+    return;
+  }
+  h5::attr(h.id(), "previous_run", rel.empty() ? before.string() : rel);
+  h5::attr(h.id(), "previous_run_absolute", before.string());
+  if (H5Lcreate_external((rel.empty() ? before.string() : rel).c_str(), "/", h.id(), "previous", H5P_DEFAULT,
+                         H5P_DEFAULT) < 0)
+    throw h5::Error("HDF5: cannot link /history/previous in " + path_);
+  h5::flush(file_.id());
+}
+
 void RunFile::close() {
   flush();
   h5::close(file_, path_);

@@ -31,6 +31,12 @@ class RunFile {
   void save_state(const World& w);
   // Per-pair microstructure of the interacting pairs (contact or active lubrication) as /pairs/NNNNNN.
   void pairs_frame(const World& w);
+  // A continued run: /history with the restart point (attributes restart_step, restart_strain, restart_time,
+  // physics_changed, run_changed, previous_run: the earlier leg's run.h5 relative to this file, and
+  // previous_run_absolute) and /history/previous, an external link to that run.h5's root: its frames, pairs and
+  // observables (and, through its own /history, those of the legs before it) read from this file.
+  void link_history(const std::string& previous_run, int64_t step, double strain, double time,
+                    const std::string& physics_changed, const std::string& run_changed);
   void flush();
   void close();  // flush and a checked close (throws on a write error)
   const std::string& path() const { return path_; }
@@ -67,9 +73,22 @@ struct RestartFiles {
   std::string run;    // run.h5: scene and observables
   std::string state;  // the file holding the /restart group
 };
+// Throws SceneError saying what is wrong: nothing at ARG, a directory without run.h5, a restart.h5 without its
+// run.h5, a file that is not HDF5 or not a densus run (no /parameters scene).
 RestartFiles find_restart(const std::string& arg);
 
 std::string read_scene_toml(const std::string& arg);  // a run.h5, or anything find_restart accepts
+
+// Where the restart state of ARG stands (its /restart attributes). Throws SceneError when there is no state: a
+// missing restart.h5 (with what run.h5 says of it: frames written, so it was not copied; or none) or a state file
+// without /restart.
+struct RestartPoint {
+  RestartFiles files;
+  Phase phase = Phase::prepare;
+  int64_t step = 0;  // of the phase (shear steps in the shear)
+  double strain = 0, time = 0;
+};
+RestartPoint read_restart_point(const std::string& arg);
 // Fills the world from /restart and returns the history recorded up to that state.
 RestartData load_restart(const std::string& arg, World& w);
 

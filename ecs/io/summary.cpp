@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 
 #include "ecs/io/h5.hpp"
+#include "ecs/io/restart_plan.hpp"
 #include "ecs/steady_state.hpp"
 
 #include <algorithm>
@@ -101,6 +102,19 @@ SteadyVerdict write_summary_json(const std::string& path, const SummaryInput& in
   j["shear_rate"] = s.shear_rate;
   j["viscosity"] = s.viscosity;
   j["average_from_strain"] = s.average_from;
+  if (in.restart) {  // a continued run: where from, and every accepted change (ecs/io/restart_plan.hpp)
+    const RestartPlan& r = *in.restart;
+    j["restart_from"] = r.point.files.run;
+    j["restart_step"] = r.point.step;
+    j["restart_strain"] = r.point.strain;
+    nlohmann::ordered_json changes = nlohmann::ordered_json::object(), physics = nlohmann::ordered_json::array();
+    for (const SceneChange& c : r.changes) {
+      changes[c.key] = {c.before, c.after};
+      if (c.kind == RestartKind::physics) physics.push_back(c.key);
+    }
+    j["restart_changes"] = changes;  // key: [stored, now]
+    j["restart_physics_changes"] = physics;  // non-empty: the window starts at restart_strain at the earliest
+  }
   if (!in.stop.reason.empty()) j["stop_reason"] = in.stop.reason;
   if (stopping_rule(s)) {  // the stopping rule's state at the end (ecs/steady_state.hpp)
     const SteadyState& st = in.stop.steady;

@@ -12,6 +12,8 @@
 
 namespace densus {
 
+struct RestartPlan;  // ecs/io/restart_plan.hpp
+
 // How the run ended and, with run.target_mu_err, the steady state of mu at the end.
 struct StopInfo {
   std::string reason;  // "target_mu_err", "strain", "steps"; empty for a failed run
@@ -39,6 +41,7 @@ struct SummaryInput {
   StopInfo stop = {};
   double cpu_seconds = 0;  // process CPU time of the shear loop
   const RunHealth* health = nullptr;  // run-time warnings and the largest overlap (ecs/run_warnings.hpp)
+  const RestartPlan* restart = nullptr;  // a continued run: where from and what changed (ecs/io/restart_plan.hpp)
 };
 
 struct BlockMean {
