@@ -185,9 +185,8 @@ SteadyState Simulation::mu_steady_state() const {
 void Simulation::apply_restart_changes(Progress& progress) {
   const RestartPlan& plan = *restart_;
   char buf[160];
-  std::snprintf(buf, sizeof buf, "restart: continuing %s from %s step %lld (strain %.6g)",
-                plan.point.files.run.c_str(), w_.phase == Phase::shear ? "shear" : "preparation",
-                (long long)w_.step, w_.strain);
+  std::snprintf(buf, sizeof buf, "restart: continuing %s from %s step %lld (strain %.6g)", plan.point.files.run.c_str(),
+                w_.phase == Phase::shear ? "shear" : "preparation", (long long)w_.step, w_.strain);
   progress.say(buf);
   if (const std::string run = plan.list(RestartKind::run); !run.empty()) progress.say("restart: also changed: " + run);
   if (!plan.physics_changed()) return;
@@ -197,7 +196,8 @@ void Simulation::apply_restart_changes(Progress& progress) {
     derive_from_particles(plan.stored, w_.p, before);
     if (before.shear_rate != set_.shear_rate) {
       const double H = w_.plates[1].y - w_.plates[0].y;
-      w_.plate_speed = before.shear_rate > 0 ? w_.plate_speed * (set_.shear_rate / before.shear_rate) : set_.shear_rate * H;
+      w_.plate_speed =
+          before.shear_rate > 0 ? w_.plate_speed * (set_.shear_rate / before.shear_rate) : set_.shear_rate * H;
       if (set_.lees_edwards) w_.box.le_speed = w_.plate_speed;
       for (int k = 0; k < 2; ++k) w_.plates[k].vel.x = (k == 0 ? -0.5 : 0.5) * w_.plate_speed;
       std::snprintf(buf, sizeof buf, " (the plates' shear rate %.6g -> %.6g 1/s)", before.shear_rate, set_.shear_rate);
@@ -379,8 +379,9 @@ void Simulation::run() {
         interrupted_ ? write_summary("interrupted", interruption(), shear_wall) : write_summary("ok", "", shear_wall);
     // Averages that are not steady-state values say so here too (summary.json: steady, steady_reason).
     if (!verdict.steady)
-      progress.say(std::string(verdict.have ? "warning: the averages are not steady-state values: "
-                                            : "warning: no averages: ") + verdict.reason);
+      progress.say(
+          std::string(verdict.have ? "warning: the averages are not steady-state values: " : "warning: no averages: ") +
+          verdict.reason);
     if (!opt_.quiet) {
       const double per1000 = shear_steps_ > 0 ? 1000.0 / double(shear_steps_) : 0.0;
       std::fprintf(stderr, "%sneighbour builds %ld (%.2f per 1000 steps)", sched_.table(shear_wall).c_str(),

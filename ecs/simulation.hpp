@@ -79,7 +79,7 @@ class Simulation {
   std::string stop_reason_;       // "target_mu_err", "strain" or "steps" once done
   int interrupted_ = 0;           // SIGINT or SIGTERM, once the run stopped on one
   std::unique_ptr<RestartPlan> restart_;  // what --restart continues and what it changes
-  double window_floor_ = 0;       // the stopping rule reads mu after this strain (a restart's changed physics)
+  double window_floor_ = 0;               // the stopping rule reads mu after this strain (a restart's changed physics)
 };
 
 }  // namespace densus

@@ -67,10 +67,10 @@ double student_t_quantile(double p, double dof);
 struct WindowCheck {
   std::size_t samples = 0;
   bool mser_detected = false;
-  double mser_strain = 0;                       // strain where MSER-5 cuts the window
+  double mser_strain = 0;                        // strain where MSER-5 cuts the window
   double trend = 0, trend_err = 0, trend_t = 0;  // slope per unit strain, its standard error, their ratio
-  double trend_limit = 0;                       // t_{0.995, blocks - 2}; 0 without a trend test
-  double window_from = 0, window_to = 0;        // first and last strain of the window
+  double trend_limit = 0;                        // t_{0.995, blocks - 2}; 0 without a trend test
+  double window_from = 0, window_to = 0;         // first and last strain of the window
   bool steady = false;
   std::string reason;  // why not steady (empty when steady)
 };

@@ -232,7 +232,7 @@ TEST(RestartCli, KeysThatMadeTheStateAreRefused) {
   const fs::path a = first_leg(d, "0.3");
   const std::string from = (a / "run.h5").string();
   const std::pair<const char*, const char*> cases[] = {
-      {"particles.count=100", "key 'particles.count': cannot change on a restart (300 in " },
+      {"particles.count=100", "key 'particles.count': cannot change on a restart (300 in "},
       {"box.aspect=2", "key 'box.aspect': cannot change on a restart (1.5 in "},
       {"contact.friction_deg=20", "key 'contact.friction_deg': cannot change on a restart (30 in "},
       {"prepare.damping=0.2", "key 'prepare.damping': cannot change on a restart (0.4 in "},
@@ -241,7 +241,8 @@ TEST(RestartCli, KeysThatMadeTheStateAreRefused) {
   for (const auto& [set, want] : cases) {
     for (const char* cmd : {"run", "check"}) {
       const fs::path out = d / "B";
-      const std::string args = std::string(cmd) + " --restart " + a.string() + " --set " + set + " --set run.strain=0.6";
+      const std::string args =
+          std::string(cmd) + " --restart " + a.string() + " --set " + set + " --set run.strain=0.6";
       const Result r = shell(std::string(cmd) == "run" ? densus_cmd(args + " --out " + out.string())
                                                        : std::string(DENSUS_BINARY) + " " + args);
       EXPECT_EQ(r.status, 2) << cmd << " " << set << "\n" << r.output;
@@ -270,13 +271,14 @@ TEST(RestartCli, AStrainAlreadyPassedIsRefused) {
   for (const std::string& set : {std::string(" --set run.strain=0.2"), std::string("")}) {
     const Result r = shell(densus_cmd("run --restart " + a.string() + " --out " + (d / "B").string() + set));
     EXPECT_EQ(r.status, 2) << set << "\n" << r.output;
-    EXPECT_NE(r.output.find(std::string("run.strain = ") + (set.empty() ? "0.3" : "0.2") + " is already passed: " +
-                            (a / "run.h5").string() + " stands at strain " + strain),
+    EXPECT_NE(r.output.find(std::string("run.strain = ") + (set.empty() ? "0.3" : "0.2") +
+                            " is already passed: " + (a / "run.h5").string() + " stands at strain " + strain),
               std::string::npos)
         << r.output;
     EXPECT_FALSE(fs::exists(d / "B"));
   }
-  const Result r = shell(densus_cmd("run --restart " + a.string() + " --out " + (d / "B").string() + " --set run.steps=10"));
+  const Result r =
+      shell(densus_cmd("run --restart " + a.string() + " --out " + (d / "B").string() + " --set run.steps=10"));
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("run.steps = 10 is already passed: " + (a / "run.h5").string() + " stands at shear step " +
                           std::to_string(j["steps"].get<int64_t>())),
@@ -297,8 +299,9 @@ TEST(RestartCli, ChangedPhysicsIsAnnouncedAndStartsANewWindow) {
   const Result r = shell(std::string(DENSUS_BINARY) + " run --restart " + a.string() + " --out " + (d / "B").string() +
                          " --threads 1 --set shear.inertial_number=0.1 --set run.strain=0.6");
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("restart: the physics changes here: shear.inertial_number 0.05 -> 0.1 (the plates' shear rate"),
-            std::string::npos)
+  EXPECT_NE(
+      r.output.find("restart: the physics changes here: shear.inertial_number 0.05 -> 0.1 (the plates' shear rate"),
+      std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("continued from " + (a / "run.h5").string()), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("the physics changed there: the averages start at strain"), std::string::npos) << r.output;
@@ -321,7 +324,8 @@ TEST(RestartCli, ChangedPhysicsIsAnnouncedAndStartsANewWindow) {
   EXPECT_DOUBLE_EQ(j["shear_rate"].get<double>(), 2 * first["shear_rate"].get<double>());
   EXPECT_GT(j["shear_rate_run"].get<double>(), 1.6 * first["shear_rate_run"].get<double>());
   // Only run keys changed: the scene's window, no physics change.
-  const Result same = shell(densus_cmd("run --restart " + a.string() + " --out " + (d / "C").string() + " --threads 1 --set run.strain=0.6"));
+  const Result same = shell(
+      densus_cmd("run --restart " + a.string() + " --out " + (d / "C").string() + " --threads 1 --set run.strain=0.6"));
   ASSERT_EQ(same.status, 0) << same.output;
   const auto k = summary_of(d / "C");
   long from_01 = 0;
@@ -349,8 +353,9 @@ TEST(RestartCli, ChangedPhysicsIsAnnouncedAndStartsANewWindow) {
 TEST(RestartCli, AChangedViscousNumberStartsTheWindowAtTheRestart) {
   const fs::path d = scratch("viscous");
   std::ofstream(d / "scene.toml") << lub_scene;
-  Result r = shell(densus_cmd("run " + (d / "scene.toml").string() + " --out " + (d / "A").string() +
-                              " --threads 1 --set fluid.viscous_number=0.1 --set run.strain=0.3 --set run.average_from_strain=0.1"));
+  Result r = shell(
+      densus_cmd("run " + (d / "scene.toml").string() + " --out " + (d / "A").string() +
+                 " --threads 1 --set fluid.viscous_number=0.1 --set run.strain=0.3 --set run.average_from_strain=0.1"));
   ASSERT_EQ(r.status, 0) << r.output;
   const double at = summary_of(d / "A")["strain"];
   r = shell(std::string(DENSUS_BINARY) + " run --restart " + (d / "A").string() + " --out " + (d / "B").string() +
@@ -386,19 +391,22 @@ TEST(RestartCli, MissingStateAndForeignFilesSayWhatIsWrong) {
   fs::create_directories(d / "empty");
   const auto frames = read<int64_t>(a / "run.h5", "particles/grains/position/step");
   const std::pair<fs::path, std::string> cases[] = {
-      {d / "copy", (d / "copy" / "restart.h5").string() + " is missing: " + (d / "copy" / "run.h5").string() +
-                       " keeps its restart state there (its /restart links to it), and the run saved it (run.h5 holds " +
-                       std::to_string(frames.size()) + " particle frames, the last at step " +
-                       std::to_string(frames.back()) + "). Copy restart.h5 together with run.h5"},
+      {d / "copy",
+       (d / "copy" / "restart.h5").string() + " is missing: " + (d / "copy" / "run.h5").string() +
+           " keeps its restart state there (its /restart links to it), and the run saved it (run.h5 holds " +
+           std::to_string(frames.size()) + " particle frames, the last at step " + std::to_string(frames.back()) +
+           "). Copy restart.h5 together with run.h5"},
       {d / "copy" / "run.h5", (d / "copy" / "restart.h5").string() + " is missing"},
-      {d / "state" / "restart.h5", (d / "state" / "run.h5").string() + " is missing: a restart needs the run.h5 beside"},
+      {d / "state" / "restart.h5",
+       (d / "state" / "run.h5").string() + " is missing: a restart needs the run.h5 beside"},
       {d / "other.h5", (d / "other.h5").string() + " is not a densus run: it has no /parameters scene"},
       {d / "text.h5", (d / "text.h5").string() + " is not an HDF5 file"},
       {d / "empty", "the directory holds no run.h5 (not the output directory of a densus run)"},
       {d / "nothing", "no such file or directory"},
   };
   for (const auto& [from, want] : cases) {
-    const Result r = shell(densus_cmd("run --restart " + from.string() + " --out " + (d / "B").string() + " --set run.strain=1"));
+    const Result r =
+        shell(densus_cmd("run --restart " + from.string() + " --out " + (d / "B").string() + " --set run.strain=1"));
     EXPECT_EQ(r.status, 2) << from << "\n" << r.output;
     EXPECT_NE(r.output.find(want), std::string::npos) << from << "\n" << r.output;
     EXPECT_EQ(r.output.find("HDF5:"), std::string::npos) << "not an HDF5 call's words\n" << r.output;

@@ -412,11 +412,12 @@ TEST(RunCli, EndsWithAShortSummaryOfSummaryJson) {
 // averaged from 0.5 (measured: mu 3.86, trend -3.5 per unit strain, 5.9 times its error).
 TEST(RunCli, AWindowInTheTransientIsCalledNotSteady) {
   const fs::path d = scratch("transient");
-  const Result r = shell(densus_cmd("run " + quoted(std::string(DENSUS_SOURCE_DIR) + "/scenes/shear_lub.toml") +
-                                    " --out " + quoted((d / "A").string()) +
-                                    " --threads 1 --set particles.count=200 --set fluid.viscous_number=0.45"
-                                    " --set run.strain=1.5 --set run.average_from_strain=0.5 --set run.observe_interval=40"
-                                    " --set run.guard_overlap=0.5 --set output.progress=false"));
+  const Result r =
+      shell(densus_cmd("run " + quoted(std::string(DENSUS_SOURCE_DIR) + "/scenes/shear_lub.toml") + " --out " +
+                       quoted((d / "A").string()) +
+                       " --threads 1 --set particles.count=200 --set fluid.viscous_number=0.45"
+                       " --set run.strain=1.5 --set run.average_from_strain=0.5 --set run.observe_interval=40"
+                       " --set run.guard_overlap=0.5 --set output.progress=false"));
   ASSERT_EQ(r.status, 0) << r.output;
   const auto j = summary(d / "A");
   EXPECT_EQ(j["status"], "ok");

@@ -108,9 +108,9 @@ TEST(SteadyState, StudentTQuantiles) {
 }
 
 // check_window on stationary AR(1) windows (2000 samples, correlation time 2 samples, 10 blocks): called steady in
-// at least 95 % of 400 series (measured 394: the trend test alone errs in 1 %, 2 here); on windows that still relax (the exponential
-// decay of a start-up, mu = 2.1 + 5 exp(-strain / 0.4) over strain 0.5 to 1.5, as a sweep point at strain 1.5
-// averaged from 0.5 showed it): never, with the trend in the reason and a negative slope.
+// at least 95 % of 400 series (measured 394: the trend test alone errs in 1 %, 2 here); on windows that still relax
+// (the exponential decay of a start-up, mu = 2.1 + 5 exp(-strain / 0.4) over strain 0.5 to 1.5, as a sweep point at
+// strain 1.5 averaged from 0.5 showed it): never, with the trend in the reason and a negative slope.
 TEST(SteadyState, CheckWindowTellsASteadyWindowFromARelaxingOne) {
   std::mt19937_64 rng(17);
   const std::size_t n = 2000;

@@ -103,9 +103,9 @@ void say_summary(const std::string& dir) {
                  with_err("phi_bulk", "phi_bulk_err").c_str());
   // Whether the averages are steady-state values (summary.json: steady, steady_reason).
   if (j.contains("steady") && j["steady"].is_boolean())
-    std::fprintf(stderr, "  %s\n", j["steady"].get<bool>()
-                                      ? "steady: yes (MSER-5 finds the steady state, no significant trend of mu)"
-                                      : ("NOT STEADY: " + j.value("steady_reason", std::string("?"))).c_str());
+    std::fprintf(stderr, "  %s\n",
+                 j["steady"].get<bool>() ? "steady: yes (MSER-5 finds the steady state, no significant trend of mu)"
+                                         : ("NOT STEADY: " + j.value("steady_reason", std::string("?"))).c_str());
   const bool viscous = j.contains("Iv") && j["Iv"].is_number() && j["Iv"].get<double>() > 0;  // 0: dry
   std::fprintf(stderr, "  %sI = %s, I_run = %s  (_run: at the plates' speed over the window)\n",
                viscous ? ("Iv = " + num("Iv") + ", Iv_run = " + num("Iv_run") + ";  ").c_str() : "",
@@ -132,7 +132,8 @@ int check(const Scene& scene, const RunOptions& opt) {
     if (plan.physics_changed())
       std::printf("restart: the physics changes: %s (the averages start at the restart at the earliest)\n",
                   plan.list(RestartKind::physics).c_str());
-    if (const std::string run = plan.list(RestartKind::run); !run.empty()) std::printf("restart: also changed: %s\n", run.c_str());
+    if (const std::string run = plan.list(RestartKind::run); !run.empty())
+      std::printf("restart: also changed: %s\n", run.c_str());
     check_averaging_window(scene, derive_settings(scene));
   }
   Simulation sim(scene, opt);

@@ -17,12 +17,14 @@ namespace fs = std::filesystem;
 // Whether `path` is an HDF5 file densus wrote a run into: an HDF5 file with /parameters and its `scene`.
 void check_run_file(const std::string& path) {
   if (H5Fis_hdf5(path.c_str()) <= 0)
-    throw SceneError(path + " is not an HDF5 file: --restart takes a densus run (its output directory, its run.h5 or "
+    throw SceneError(path +
+                     " is not an HDF5 file: --restart takes a densus run (its output directory, its run.h5 or "
                      "its restart.h5)");
   auto f = h5::open_file(path);
   if (H5Lexists(f.id(), "/parameters", H5P_DEFAULT) <= 0 ||
       H5Aexists_by_name(f.id(), "/parameters", "scene", H5P_DEFAULT) <= 0)
-    throw SceneError(path + " is not a densus run: it has no /parameters scene (a densus run.h5 holds /h5md, "
+    throw SceneError(path +
+                     " is not a densus run: it has no /parameters scene (a densus run.h5 holds /h5md, "
                      "/parameters with the scene, /observables and /restart)");
 }
 
@@ -37,7 +39,8 @@ std::pair<std::size_t, int64_t> frames(hid_t run) {
 void check_state(const RestartFiles& f) {
   const bool beside = f.state != f.run;  // restart.h5 beside run.h5 (else an older run.h5 holding /restart itself)
   if (beside && fs::exists(f.state)) {
-    if (H5Fis_hdf5(f.state.c_str()) <= 0) throw SceneError(f.state + " is not an HDF5 file: not a densus restart state");
+    if (H5Fis_hdf5(f.state.c_str()) <= 0)
+      throw SceneError(f.state + " is not an HDF5 file: not a densus restart state");
     auto sf = h5::open_file(f.state);
     if (H5Lexists(sf.id(), "/restart", H5P_DEFAULT) <= 0 || H5Oexists_by_name(sf.id(), "/restart", H5P_DEFAULT) <= 0)
       throw SceneError(f.state + " holds no /restart group: not a densus restart state");
@@ -45,18 +48,21 @@ void check_state(const RestartFiles& f) {
   }
   auto rf = h5::open_file(f.run);
   H5L_info_t link{};
-  const bool linked = H5Lexists(rf.id(), "/restart", H5P_DEFAULT) > 0 &&
-                      H5Lget_info(rf.id(), "/restart", &link, H5P_DEFAULT) >= 0;
+  const bool linked =
+      H5Lexists(rf.id(), "/restart", H5P_DEFAULT) > 0 && H5Lget_info(rf.id(), "/restart", &link, H5P_DEFAULT) >= 0;
   if (linked && link.type != H5L_TYPE_EXTERNAL && H5Oexists_by_name(rf.id(), "/restart", H5P_DEFAULT) > 0) return;
   const std::string state = (fs::path(f.run).parent_path() / "restart.h5").string();
   if (!linked && !beside)
     throw SceneError(f.run + " has no /restart state and there is no " + state + ": nothing to continue from");
   const auto [n, last] = frames(rf.id());
   if (n > 0)
-    throw SceneError(state + " is missing: " + f.run + " keeps its restart state there (its /restart links to it), and "
-                     "the run saved it (run.h5 holds " + std::to_string(n) + " particle frames, the last at step " +
-                     std::to_string(last) + "). Copy restart.h5 together with run.h5");
-  throw SceneError(state + " is missing: " + f.run + " keeps its restart state there (its /restart links to it); the "
+    throw SceneError(state + " is missing: " + f.run +
+                     " keeps its restart state there (its /restart links to it), and "
+                     "the run saved it (run.h5 holds " +
+                     std::to_string(n) + " particle frames, the last at step " + std::to_string(last) +
+                     "). Copy restart.h5 together with run.h5");
+  throw SceneError(state + " is missing: " + f.run +
+                   " keeps its restart state there (its /restart links to it); the "
                    "run holds no particle frame, so it stopped before it saved a state, or restart.h5 was not copied "
                    "with run.h5");
 }
@@ -66,14 +72,16 @@ RestartFiles find_restart(const std::string& arg) {
   const fs::path p(arg);
   std::error_code ec;
   if (!fs::exists(p, ec))
-    throw SceneError("--restart " + arg + ": no such file or directory (give the output directory of a run, its "
+    throw SceneError("--restart " + arg +
+                     ": no such file or directory (give the output directory of a run, its "
                      "run.h5 or its restart.h5)");
   RestartFiles f;
   const fs::path dir = p.parent_path();
   if (fs::is_directory(p, ec)) {
     f = {(p / "run.h5").string(), (p / "restart.h5").string()};
     if (!fs::exists(f.run, ec))
-      throw SceneError("--restart " + arg + ": the directory holds no run.h5 (not the output directory of a densus run)");
+      throw SceneError("--restart " + arg +
+                       ": the directory holds no run.h5 (not the output directory of a densus run)");
   } else if (p.filename() == "restart.h5") {
     f = {(dir / "run.h5").string(), arg};
     if (!fs::exists(f.run, ec))

@@ -63,7 +63,8 @@ bool wet(const Scene& s) {
 
 RestartKind restart_kind(const std::string& key, Phase phase) {
   const std::string section = key.substr(0, key.find('.'));
-  if (section == "particles" || section == "box" || section == "contact" || section == "time") return RestartKind::fixed;
+  if (section == "particles" || section == "box" || section == "contact" || section == "time")
+    return RestartKind::fixed;
   if (in(key, {"shear.boundary", "shear.glue_gap", "shear.plate_mass", "lubrication.pairs", "fluid.coupling"}))
     return RestartKind::fixed;
   if (section == "prepare" || key == "shear.initial_profile")
@@ -105,12 +106,13 @@ RestartPlan plan_restart(const std::string& arg, const Scene& scene) {
     if (a != plan.stored.values.end() && b != now.values.end() && a->second == b->second) continue;
     if (key == "scene.name") continue;  // the name of the new run's summary, no state
     SceneChange c{key, text(plan.stored, key), text(now, key), restart_kind(key, plan.point.phase)};
-    if (const KeySpec* spec = find_key(key); spec && spec->alternative && c.before == "(unset)" &&
-                                             plan.stored.has(spec->alternative))
+    if (const KeySpec* spec = find_key(key);
+        spec && spec->alternative && c.before == "(unset)" && plan.stored.has(spec->alternative))
       c.before = "(" + std::string(spec->alternative) + " = " + text(plan.stored, spec->alternative) + ")";
     // One of two alternative keys replaced by the other (shear.shear_rate for shear.inertial_number): the change
     // is the one of the key given, listed once.
-    if (const KeySpec* spec = find_key(key); c.after == "(unset)" && spec && spec->alternative && now.has(spec->alternative))
+    if (const KeySpec* spec = find_key(key);
+        c.after == "(unset)" && spec && spec->alternative && now.has(spec->alternative))
       continue;
     if (c.kind == RestartKind::fixed)
       refused.push_back(scene.at(key) + "cannot change on a restart (" + c.before + " in " + run + ", " + c.after +

@@ -75,7 +75,9 @@ const std::vector<KeySpec>& scene_schema() {
       {"shear.initial_profile", K::boolean, "true", 0, 0, "", "start the shear from the affine velocity profile"},
       {"run.strain", K::real, "5", 0, inf, "", "strain to shear after preparation", "run.steps"},
       {"run.steps", K::integer, "", 0, big, "", "a fixed number of shear steps instead of a strain", "run.strain"},
-      {"run.average_from_strain", K::real, "2", 0, inf, "", "start of the steady-state averaging window (run.strain must pass it; a restart that changes the physics starts it after the restart strain at the earliest)"},
+      {"run.average_from_strain", K::real, "2", 0, inf, "",
+       "start of the steady-state averaging window (run.strain must pass it; a restart that changes the physics starts "
+       "it after the restart strain at the earliest)"},
       {"run.blocks", K::integer, "10", 2, 10000, "", "blocks for block-averaged error bars"},
       {"run.target_mu_err", K::real, "0", 0, inf, "",
        "stop once mu, block-averaged after its transient (detected by MSER-5), has this standard error; run.strain "

@@ -49,8 +49,10 @@ SteadyVerdict steady_verdict(const Settings& s, const Observables& o) {
   v.have = !wx.empty();
   if (!v.have) {
     char b[160];
-    std::snprintf(b, sizeof b, "no samples in the averaging window: the run ended at strain %.4g, before "
-                  "run.average_from_strain = %.4g", strain.empty() ? 0.0 : strain.back(), s.average_from);
+    std::snprintf(b, sizeof b,
+                  "no samples in the averaging window: the run ended at strain %.4g, before "
+                  "run.average_from_strain = %.4g",
+                  strain.empty() ? 0.0 : strain.back(), s.average_from);
     v.reason = b;
     return v;
   }
@@ -65,8 +67,10 @@ SteadyVerdict steady_verdict(const Settings& s, const Observables& o) {
       v.fluid_relaxed = std::abs(v.pore_ratio.mean) <= std::max(0.02, 2 * v.pore_ratio.err);
       if (!v.fluid_relaxed) {
         char b[240];
-        std::snprintf(b, sizeof b, "the pore pressure has not relaxed: its window mean is %.3g +- %.2g of T_y (relaxed: "
-                      "within 0.02 or twice its error of zero)", v.pore_ratio.mean, v.pore_ratio.err);
+        std::snprintf(b, sizeof b,
+                      "the pore pressure has not relaxed: its window mean is %.3g +- %.2g of T_y (relaxed: "
+                      "within 0.02 or twice its error of zero)",
+                      v.pore_ratio.mean, v.pore_ratio.err);
         v.reason += (v.reason.empty() ? "" : "; ") + std::string(b);
       }
     }
@@ -112,7 +116,7 @@ SteadyVerdict write_summary_json(const std::string& path, const SummaryInput& in
       changes[c.key] = {c.before, c.after};
       if (c.kind == RestartKind::physics) physics.push_back(c.key);
     }
-    j["restart_changes"] = changes;  // key: [stored, now]
+    j["restart_changes"] = changes;          // key: [stored, now]
     j["restart_physics_changes"] = physics;  // non-empty: the window starts at restart_strain at the earliest
   }
   if (!in.stop.reason.empty()) j["stop_reason"] = in.stop.reason;
@@ -145,7 +149,8 @@ SteadyVerdict write_summary_json(const std::string& path, const SummaryInput& in
   // Whether these are steady-state values (steady_verdict): null when the window holds no sample.
   j["steady"] = verdict.have ? nlohmann::ordered_json(verdict.steady) : nlohmann::ordered_json(nullptr);
   j["steady_reason"] = verdict.steady ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(verdict.reason);
-  j["mu_window_mser5"] = verdict.have ? nlohmann::ordered_json(verdict.mu.mser_detected) : nlohmann::ordered_json(nullptr);
+  j["mu_window_mser5"] =
+      verdict.have ? nlohmann::ordered_json(verdict.mu.mser_detected) : nlohmann::ordered_json(nullptr);
   const bool trend = verdict.have && verdict.mu.trend_limit > 0;
   j["mu_trend"] = trend ? verdict.mu.trend : NAN;  // d mu / d strain over the window
   j["mu_trend_err"] = trend ? verdict.mu.trend_err : NAN;
