@@ -16,6 +16,9 @@
 
 namespace densus {
 
+struct SteadyVerdict;  // ecs/io/summary.hpp
+struct RestartPlan;    // ecs/io/restart_plan.hpp
+
 struct RunOptions {
   std::string out_dir = "out";
   int threads = 0;
@@ -69,9 +72,10 @@ class Simulation {
  private:
   bool done();
   SteadyState mu_steady_state() const;  // of the shear-phase mu series (run.target_mu_err)
-  void write_summary(const std::string& status, const std::string& error, double shear_wall,
-                     const std::string& guard = "");
+  SteadyVerdict write_summary(const std::string& status, const std::string& error, double shear_wall,
+                              const std::string& guard = "");
   void write_run_xdmf(class Progress& progress);
+  void apply_restart_changes(class Progress& progress);
 
   Scene scene_;
   RunOptions opt_;
@@ -87,6 +91,8 @@ class Simulation {
   std::map<int, double> thread_trial_;  // seconds per step of each thread count tried (auto thread count)
   int thread_choice_ = 0;                // the count the trial chose (0: no trial)
   bool threads_measured_ = false;        // the run measured its thread count (a trial started)
+  std::unique_ptr<RestartPlan> restart_;  // what --restart continues and what it changes
+  double window_floor_ = 0;               // the stopping rule reads mu after this strain (a restart's changed physics)
 };
 
 }  // namespace densus

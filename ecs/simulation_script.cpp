@@ -3,6 +3,8 @@
 #include "ecs/observe.hpp"
 #include "ecs/simulation.hpp"
 
+#include "ecs/io/summary.hpp"
+
 namespace densus {
 
 void Simulation::prepare_shear() {

@@ -40,20 +40,35 @@ def mser5(x):
 
 
 def batch_means(x, batches):
-    """dict(mean, err, lag1, batches, per_batch) of `batches` contiguous batches of x (the remainder
-    len(x) % batches dropped). Fewer samples than batches: batches = per_batch = 0 and NaN statistics."""
+    """dict(mean, err, lag1, batches, per_batch, samples) of `batches` contiguous batches covering all of x
+    (batch k holds x[k n / B : (k + 1) n / B], sizes differ by at most one), as ecs/steady_state.cpp: the mean
+    over all samples, the standard error of the batch means weighted by their sizes, the lag-1
+    autocorrelation of the batch means. Fewer samples than batches: batches = per_batch = 0, NaN statistics."""
     x = np.asarray(x, float)
-    if batches < 1 or len(x) < batches:
-        return dict(mean=math.nan, err=math.nan, lag1=math.nan, batches=0, per_batch=0)
-    per = len(x) // batches
-    z = _seqsum(x[:per * batches].reshape(batches, per), axis=1) / float(per)
-    m = _seqsum(z) / float(batches)
-    d = z - m
-    var = _seqsum(d * d)
-    cov = _seqsum(d[:-1] * d[1:]) if batches > 1 else 0.0
-    err = math.sqrt(var / float(batches - 1) / float(batches)) if batches > 1 else math.nan
+    n = len(x)
+    if batches < 1 or n < batches:
+        return dict(mean=math.nan, err=math.nan, lag1=math.nan, batches=0, per_batch=0, samples=0)
+    sums, sizes = [], []
+    for k in range(batches):
+        lo, hi = k * n // batches, (k + 1) * n // batches
+        sums.append(float(_seqsum(x[lo:hi])))
+        sizes.append(float(hi - lo))
+    total = 0.0
+    for v in sums:  # the C++ loop's order of the total
+        total += v
+    z = [sk / nk for sk, nk in zip(sums, sizes)]
+    m = total / float(n)
+    var = wvar = cov = 0.0
+    for k in range(batches):
+        d, w = z[k] - m, sizes[k] / float(n)
+        var += d * d
+        wvar += w * w * d * d
+        if k + 1 < batches:
+            cov += d * (z[k + 1] - m)
+    err = math.sqrt(float(batches) / float(batches - 1) * wvar) if batches > 1 else math.nan
     lag1 = cov / var if var > 0 else 0.0
-    return dict(mean=float(m), err=float(err), lag1=float(lag1), batches=int(batches), per_batch=int(per))
+    return dict(mean=float(m), err=float(err), lag1=float(lag1), batches=int(batches), per_batch=n // batches,
+                samples=n)
 
 
 def lag1_limit(batches):

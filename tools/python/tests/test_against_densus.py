@@ -105,7 +105,7 @@ class AgainstDensus(unittest.TestCase):
         self.assertEqual(st["transient_strain"], s["transient_strain"])
         self.assertEqual(st["err"], s["mu_err_reached"])
         self.assertEqual(st["lag1"], s["mu_batch_lag1"])
-        self.assertEqual(st["batches"] * st["per_batch"], s["window_samples"])
+        self.assertEqual(st["samples"], s["window_samples"])
         self.assertEqual(list(st["window"]), s["window_strain"])
         # the run stopped at the first observation row at which the rule held
         n = da.stop_index(obs["mu"], 20, 0.0, 0.03, strain=obs["strain"])

@@ -22,13 +22,14 @@ class BatchMeans(unittest.TestCase):
         self.assertEqual(steady.batch_means([1.0, 2.0], 3)["batches"], 0)
 
     def test_block_average_window_and_remainder(self):
-        """Rows before the window are left out and the trailing remainder is dropped (as summary.json)."""
+        """Rows before the window are left out; the batches cover every sample of the window (as summary.json)."""
         strain = np.linspace(0, 2.2, 23)
-        x = np.r_[np.full(10, 100.0), np.arange(1.0, 14.0)]  # strain >= 1: 1..13, 3 batches of 4 -> 1..12
+        x = np.r_[np.full(10, 100.0), np.arange(1.0, 14.0)]  # strain >= 1: 1..13 in batches of 4, 4 and 5
         mean, err, n = steady.block_average(strain, x, 1.0 - 1e-12, 3)
         self.assertEqual(n, 13)
-        self.assertEqual(mean, 6.5)
-        self.assertAlmostEqual(err, math.sqrt(32 / 2 / 3), places=14)  # batch means 2.5, 6.5, 10.5
+        self.assertEqual(mean, 7.0)  # the mean of all 13
+        # batch means 2.5, 6.5, 11 weighted by 4/13, 4/13, 5/13: sqrt(3/2 (16 20.25 + 16 0.25 + 25 16) / 169)
+        self.assertAlmostEqual(err, math.sqrt(1.5 * 728 / 169), places=14)
         self.assertEqual(steady.block_average(strain, x, 5.0, 3)[2], 0)
 
     def test_lag1_limit(self):
