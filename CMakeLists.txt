@@ -152,6 +152,7 @@ if(DENSUS_TESTS)
     tests/test_pfv_coupling.cpp
     tests/test_steady_state.cpp
     tests/test_fluid_viscous.cpp
+    tests/test_rate_control.cpp
     tests/test_lees_edwards.cpp
     tests/test_particle_order.cpp
     tests/test_step_alloc.cpp

@@ -82,8 +82,9 @@ void record_observables(Context& c) {
   const std::pair<const char*, double> row[] = {
       {"strain", w.strain},
       {"H", H},
-      // the shear rate actually run: the plates keep the speed set at the start of the shear, so a packing
-      // that dilates is sheared slower than shear.shear_rate (summary.json: shear_rate_run, I_run, Iv_run)
+      // the shear rate actually run: with shear.rate_control = "velocity" the plates keep the speed set at the
+      // start of the shear, so a packing that dilates is sheared slower than shear.shear_rate (summary.json:
+      // shear_rate_run, I_run, Iv_run); with "rate" it is shear.shear_rate to round-off
       {"shear_rate", gammadot},
       {"T_x", Tx},
       {"T_y", Ty},

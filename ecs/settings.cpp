@@ -47,6 +47,10 @@ Settings derive_settings(const Scene& s) {
     throw SceneError(s.at("shear.boundary") + "expected \"plates\" or \"lees_edwards\", got \"" + boundary + "\"");
   t.lees_edwards = boundary == "lees_edwards";
   t.le_servo_rate = s.real("shear.le_servo_rate");
+  const std::string rate_control = s.text("shear.rate_control");
+  if (rate_control != "velocity" && rate_control != "rate")
+    throw SceneError(s.at("shear.rate_control") + "expected \"velocity\" or \"rate\", got \"" + rate_control + "\"");
+  t.hold_rate = rate_control == "rate";
   // With fluid.viscous_number, eta follows from the shear rate, known once the particles are (0 until then).
   const bool wet = s.has("fluid.viscous_number") ? s.real("fluid.viscous_number") > 0 : s.real("fluid.viscosity") > 0;
   t.viscosity = s.has("fluid.viscous_number") ? 0.0 : s.real("fluid.viscosity");
@@ -139,7 +143,12 @@ std::string describe(const Settings& s) {
     << "dt: " << s.dt << " s (stable limit " << s.dt_crit << " s, factor " << s.dt / s.dt_crit << "), limited by "
     << s.dt_limit << "\n"
     << "normal stress: " << s.normal_stress << " Pa, shear rate: " << s.shear_rate << " 1/s, I = " << s.inertial_number
-    << ", Iv = " << s.Iv << ", viscosity " << s.viscosity << " Pa s\n";
+    << ", Iv = " << s.Iv << ", viscosity " << s.viscosity << " Pa s\n"
+    << "rate control: "
+    << (s.hold_rate ? "rate (the plates move at V = gammadot H(t) at every step: I and Iv are run as given)"
+                    : "velocity (V = gammadot H at the start of the shear, kept: a dilating packing runs at a "
+                      "lower I and Iv, summary.json I_run, Iv_run)")
+    << "\n";
   if (s.steps >= 0)
     o << "shear: " << s.steps << " steps\n";
   else if (s.shear_rate > 0)

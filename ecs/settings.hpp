@@ -28,6 +28,10 @@ struct Settings {
   std::string dt_limit;  // what limits dt
   double normal_stress = 0, shear_rate = 0, inertial_number = 0, Iv = 0, viscosity = 0;
   bool servo = true, initial_profile = true;
+  // shear.rate_control = "rate": the plates' relative speed is reset every step to V = gammadot H, H the gap
+  // between the plate planes at the end of the step (kernels/plates.hpp hold_shear_rate), so the rate run is
+  // the nominal one; false ("velocity", the paper's protocol): V = gammadot H_0 fixed at the start of the shear.
+  bool hold_rate = false;
   // shear.boundary = "lees_edwards": no plates, periodic in y with sheared images (ecs/world.hpp Box), L_y
   // servoed on sigma_yy (ecs/systems/lees_edwards.cpp) at the rate le_servo_rate * gammadot per unit error.
   bool lees_edwards = false;

@@ -250,7 +250,7 @@ struct World {
   int64_t step = 0;  // steps in the current phase
   int64_t prepare_steps = 0;
   double time = 0, strain = 0, dt = 0;
-  double plate_speed = 0;  // V: plates move at -V/2 and +V/2 in x
+  double plate_speed = 0;  // V: plates move at -V/2 and +V/2 in x (shear.rate_control = "rate": reset every step)
   int64_t neighbour_builds = 0;
   int64_t triangulation_builds = 0;
   double triangulation_seconds = 0;  // wall time in the triangulation (inside the neighbours system)

@@ -25,6 +25,19 @@ inline void servo_velocity_controlled(Plate& top, double target_force, double vm
   top.vel.y = -vmax * e;
 }
 
+// shear.rate_control = "rate": the plates' x velocities -V/2 and +V/2 for the coming step, V = gammadot H',
+// H' the distance between the plate planes at the end of the step (each plate moved by its y velocity of this
+// step, the servo's already set: the gap the strain increment and the observables divide by), so that the rate
+// V/H' of every step is gammadot to round-off. H' differs from the mid-step gap by v_y dt / 2, about 1e-7 of H
+// in the reference cell. Returns V.
+inline double hold_shear_rate(Plate plates[2], double gammadot, double dt) {
+  const double H = (plates[1].y + plates[1].vel.y * dt) - (plates[0].y + plates[0].vel.y * dt);
+  const double V = gammadot * H;
+  plates[0].vel.x = -0.5 * V;
+  plates[1].vel.x = 0.5 * V;
+  return V;
+}
+
 // Glue every free sphere touching a plate, i.e. with gap h < (roughness + glue_gap) * radius (the contact
 // range plus a margin); glue_gap < 0 glues none. Returns the glued masses.
 void glue_layers(std::span<const Vec3> pos, std::span<const double> radius, std::span<const double> mass,

@@ -115,6 +115,33 @@ TEST(Determinism, LubricatedTriangulationSameBitsAndExactRestart) {
   for (std::size_t q = 0; q < one.pairs.size(); ++q) ASSERT_EQ(one.pairs.lub_fn[q], resumed.pairs.lub_fn[q]);
 }
 
+TEST(Determinism, RateControlSameBitsAndExactRestart) {
+  // shear.rate_control = "rate": the plates' speed, reset every step from the gap, is part of the state the
+  // threads must agree on and the restart must carry.
+  const char* rate[] = {"fluid.viscous_number=0.2", "shear.inertial_number=0.14", "shear.rate_control=rate",
+                        "run.snapshot_interval=400"};
+  auto scene = [&](const char* steps) {
+    Scene s = with({steps});
+    for (const char* a : rate) s.set(a);
+    return s;
+  };
+  const std::string base = scratch_dir("rate");
+  const SmallGrains grains;
+  const World one = run(scene("run.steps=800"), base + "_1", 1);
+  SmallGrains::expect_four_chunks(one);
+  const World two = run(scene("run.steps=800"), base + "_2", 2);
+  expect_identical(one, two);
+  EXPECT_EQ(one.plate_speed, two.plate_speed);
+  run(scene("run.steps=400"), base + "_first", 2);
+  Scene cont = load_scene_text(read_scene_toml(base + "_first/run.h5"), "stored");
+  cont.set("run.steps=800");
+  const World resumed = run(cont, base + "_second", 1, base + "_first/run.h5");
+  expect_identical(one, resumed);
+  EXPECT_EQ(one.plate_speed, resumed.plate_speed);
+  EXPECT_EQ(one.plates[0].vel, resumed.plates[0].vel);
+  EXPECT_EQ(one.energy.work_plates, resumed.energy.work_plates);
+}
+
 TEST(Determinism, ExplicitLubricationSameBits) {
   // The explicit film forces (kernels/lubrication.cpp lubrication_forces, the implicit tests never run them).
   const char* lub[] = {"fluid.viscous_number=0.2", "shear.inertial_number=0.14", "lubrication.integration=\"explicit\"",

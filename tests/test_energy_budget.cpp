@@ -108,3 +108,35 @@ TEST(EnergyBudget, LubricatedRunCloses) {
   EXPECT_LT(std::abs(b.residual), std::abs(a.residual));  // at least first order
   for (const char* s : {"_prep", "_a", "_b"}) std::filesystem::remove_all(base + s);
 }
+
+// shear.rate_control = "rate": the plates' speed follows the gap at every step, and the plate work is still the
+// forces times the plates' actual displacements, so the books close as tightly as with the fixed speed (the same
+// prepared packing, the same steps; the rate mode's residual within twice the velocity mode's and under the
+// bounds above). The start-up dilates the packing, so the plates' speed changes along the run.
+TEST(EnergyBudget, RateControlledRunClosesAsTheVelocityControlledOne) {
+  const std::string base = scratch_dir("energy_rate");
+  const std::string packing = run(dry, base + "_prep", {});
+  for (const char* text : {dry, lub}) {
+    const bool wet = text == lub;
+    const int steps = wet ? 1500 : 4000;
+    auto go = [&](const char* mode, const std::string& dir, Observables* o) {
+      run(text, dir,
+          {"particles.file=\"" + packing + "\"", "prepare.enabled=false", "run.steps=" + std::to_string(steps),
+           "run.observe_interval=" + std::to_string(steps / 10), std::string("shear.rate_control=") + mode},
+          o);
+      return last(*o);
+    };
+    Observables ov, orate;
+    const Books v = go("velocity", base + "_v", &ov), r = go("rate", base + "_r", &orate);
+    const double rv = std::abs(v.residual / v.work), rr = std::abs(r.residual / r.work);
+    std::printf("%s: residual/work %.3e (velocity), %.3e (rate); gap change %.3e\n", wet ? "lubricated" : "dry", rv,
+                rr, orate["H"].back() / orate["H"].front() - 1);
+    EXPECT_GT(std::abs(orate["H"].back() / orate["H"].front() - 1), 5e-4);  // V changed with the gap
+    EXPECT_GT(r.work, 0);
+    EXPECT_LT(rr, wet ? 2e-5 : 2e-3);
+    EXPECT_LT(rr, 2 * rv + 1e-7);
+    std::filesystem::remove_all(base + "_v");
+    std::filesystem::remove_all(base + "_r");
+  }
+  std::filesystem::remove_all(base + "_prep");
+}

@@ -72,6 +72,10 @@ const std::vector<KeySpec>& scene_schema() {
       {"shear.le_servo_rate", K::real, "1", 1e-6, 100, "",
        "lees_edwards: the cell's y strain rate per unit relative error of sigma_yy, in units of the shear rate "
        "(time constant 1/(value gammadot))"},
+      {"shear.rate_control", K::string, "\"velocity\"", 0, 0, "",
+       "what the plates hold: \"velocity\" (the paper's protocol: V = gammadot H at the start of the shear, kept; "
+       "a dilating packing is sheared slower, see shear_rate_run) or \"rate\" (V = gammadot H(t) at every step, H "
+       "the plate distance, so that I and Iv are the scene's; lees_edwards: the image speed gammadot L_y(t))"},
       {"shear.initial_profile", K::boolean, "true", 0, 0, "", "start the shear from the affine velocity profile"},
       {"run.strain", K::real, "5", 0, inf, "", "strain to shear after preparation", "run.steps"},
       {"run.steps", K::integer, "", 0, big, "", "a fixed number of shear steps instead of a strain", "run.strain"},

@@ -55,6 +55,7 @@ void write_summary_json(const std::string& path, const SummaryInput& in) {
   j["I"] = s.inertial_number;
   j["normal_stress"] = s.normal_stress;
   j["shear_rate"] = s.shear_rate;
+  j["rate_control"] = s.hold_rate ? "rate" : "velocity";  // shear.rate_control
   j["viscosity"] = s.viscosity;
   j["average_from_strain"] = s.average_from;
   if (!in.stop.reason.empty()) j["stop_reason"] = in.stop.reason;
@@ -86,8 +87,9 @@ void write_summary_json(const std::string& path, const SummaryInput& in) {
   j["phi_bulk_err"] = phib.samples ? phib.err : NAN;
   j["T_x"] = mean(Tx);
   j["T_y"] = mean(Ty);
-  // The numbers actually run over the window: the plates keep the speed V set at the start of the shear,
-  // so the rate V/H falls as the packing dilates (0.72 of shear.shear_rate at Iv = 0.2, bench/RESULTS.md);
+  // The numbers actually run over the window: with shear.rate_control = "velocity" the plates keep the speed V
+  // set at the start of the shear, so the rate V/H falls as the packing dilates (0.72 of shear.shear_rate at
+  // Iv = 0.2, bench/RESULTS.md); with "rate" it is the nominal rate to round-off.
   // I and Iv are linear in the rate at the imposed normal stress, so I_run = I rate_run/rate (same for Iv).
   // Compare with a constitutive law at these, not at the scene's nominal values.
   const BlockMean rate = o.values.count("shear_rate") ? avg("shear_rate") : BlockMean{NAN, NAN, 0};

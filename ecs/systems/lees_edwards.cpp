@@ -53,6 +53,13 @@ extern const System lees_edwards{
         b.Ly = Ly;
         w.plates[1].y = Ly;
       }
+      // shear.rate_control = "rate": the images move at V = gammadot L_y with the L_y of the end of this step
+      // (the faces' records with them), as the plates do in the plate cell (kernels/plates.hpp hold_shear_rate).
+      if (s.hold_rate && w.phase == Phase::shear) {
+        b.le_speed = w.plate_speed = s.shear_rate * b.Ly;
+        w.plates[0].vel.x = -0.5 * b.le_speed;
+        w.plates[1].vel.x = 0.5 * b.le_speed;
+      }
       if (w.phase == Phase::shear) b.le_offset = le_advance_offset(b.le_offset, b.le_speed, w.dt, b.Lx);
     },
 };

@@ -1,5 +1,6 @@
 // Force on the plates from the free spheres, and the top plate's servo (stress-controlled in shear,
-// velocity-limited during the confinement).
+// velocity-limited during the confinement); with shear.rate_control = "rate", the plates' x speed for the
+// coming step from the gap the servo gives (kernels/plates.hpp hold_shear_rate).
 #include "ecs/schedule.hpp"
 #include "kernels/plates.hpp"
 
@@ -21,6 +22,7 @@ extern const System plates{
         servo_velocity_controlled(w.plates[1], s.normal_stress * S, s.prepare_plate_speed);
       else if (s.servo)
         servo_force_controlled(w.plates[1], s.normal_stress * S, w.dt);
+      if (s.hold_rate && w.phase == Phase::shear) w.plate_speed = hold_shear_rate(w.plates, s.shear_rate, w.dt);
     },
 };
 
