@@ -63,6 +63,11 @@ const char* lub_scene =
     "[particles]\ncount = 200\nseed = 5\n[shear]\ninertial_number = 0.05\n[fluid]\nviscous_number = 0.2\n"
     "[lubrication]\npairs = \"triangulation\"\n"
     "[run]\nobserve_interval = 50\nsnapshot_interval = 200\n[output]\nprogress = false\n";
+// The same with the plates' speed reset to gammadot H at every step (shear.rate_control = "rate").
+const char* rate_scene =
+    "[particles]\ncount = 200\nseed = 5\n[shear]\ninertial_number = 0.05\nrate_control = \"rate\"\n"
+    "[fluid]\nviscous_number = 0.2\n[lubrication]\npairs = \"triangulation\"\n"
+    "[run]\nobserve_interval = 50\nsnapshot_interval = 200\n[output]\nprogress = false\n";
 
 // Run A to 2n on 2 threads; run B to n on 1 thread and restart it to 2n on 2 threads: every particle frame
 // of the restarted run equals A's at the same step, bit for bit.
@@ -97,8 +102,8 @@ void expect_thread_count_restart_exact(const char* scene_text, const std::string
   }
   // The observables the restarted run records after the restart agree bitwise too.
   // (the energy budget's sums included: the restart state carries them, ecs/systems/energy.cpp)
-  for (const char* obs : {"sigma_xy", "phi", "kinetic_energy", "work_plates", "dissipation_slip", "dissipation_lub",
-                          "energy_residual"}) {
+  for (const char* obs : {"sigma_xy", "phi", "shear_rate", "kinetic_energy", "work_plates", "dissipation_slip",
+                          "dissipation_lub", "energy_residual"}) {
     const std::string p = std::string("observables/") + obs;
     const auto sa = read<int64_t>(d / "A" / "run.h5", p + "/step");
     const auto sb = read<int64_t>(d / "B2" / "run.h5", p + "/step");
@@ -117,6 +122,10 @@ TEST(RestartCli, OtherThreadCountContinuesBitIdentically) { expect_thread_count_
 
 TEST(RestartCli, LubricatedOtherThreadCountContinuesBitIdentically) {
   expect_thread_count_restart_exact(lub_scene, "lub", 400);
+}
+
+TEST(RestartCli, RateControlledOtherThreadCountContinuesBitIdentically) {
+  expect_thread_count_restart_exact(rate_scene, "rate", 400);
 }
 
 TEST(RestartCli, UnwritableOutputDirectoryIsRefusedAtOnce) {

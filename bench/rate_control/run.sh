@@ -4,8 +4,9 @@
 # (strain cap 20), two runs at a time on one thread each.
 #  - rate mode: nominal I = 0.14 and Iv = 0.05, 0.2, 0.45, run as given;
 #  - velocity mode: nominal I and Iv both divided by the ratio r = rate run / nominal measured before (0.82,
-#    0.72, 0.66 at these Iv), so that the run lands at the same I_run and Iv_run with the same viscosity
-#    (Iv / I = eta / (d sqrt(rho T_y)) does not depend on the rate).
+#    0.72, 0.66 at these Iv), so that the run lands near the same I_run and Iv_run with the same viscosity
+#    (Iv / I = eta / (d sqrt(rho T_y)) does not depend on the rate); then once more with r from that run
+#    (0.805, 0.692, 0.618), to land on the rate mode's Iv_run.
 # Usage: bench/rate_control/run.sh OUT_DIR [DENSUS]
 set -euo pipefail
 out=${1:?usage: run.sh OUT_DIR [DENSUS]}
@@ -14,7 +15,8 @@ scene=scenes/shear_lub.toml
 mkdir -p "$out"
 jobs=()
 for spec in "rate 0.05 0.14" "rate 0.2 0.14" "rate 0.45 0.14" \
-            "velocity 0.061 0.1707" "velocity 0.278 0.1944" "velocity 0.682 0.2121"; do
+            "velocity 0.061 0.1707" "velocity 0.278 0.1944" "velocity 0.682 0.2121" \
+            "velocity 0.0621 0.1741" "velocity 0.2891 0.2024" "velocity 0.7285 0.2267"; do
   read -r mode iv inertial <<<"$spec"
   jobs+=("$mode $iv $inertial")
 done
