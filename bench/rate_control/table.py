@@ -3,8 +3,8 @@
 
   bench/rate_control/table.py OUT_DIR
 
-Pooled: mean over the seeds of a point (mode, nominal Iv); its error is the seed-to-seed standard error
-(std / sqrt(n)), beside the mean block-average error / sqrt(n) of the runs, which it checks. Then, per Iv, the
+Pooled: mean over the seeds of a point (mode, nominal Iv); its error is the larger of the seed-to-seed standard
+error (std / sqrt(n)) and the runs' mean block-average error / sqrt(n) (both printed). Then, per Iv, the
 two modes' difference in units of the combined error.
 """
 import glob
@@ -39,7 +39,8 @@ def pooled(rows):
             p[k + "_seed_err"] = statistics.stdev(v) / math.sqrt(n) if n > 1 else float("nan")
         for k in ("mu", "phi_bulk"):
             p[k + "_block_err"] = statistics.fmean(s[k + "_err"] for s in g) / math.sqrt(n)
-            p[k + "_err"] = p[k + "_seed_err"] if n > 1 else g[0][k + "_err"]
+            # the larger of the two: a scatter of two or three seeds can be small by chance
+            p[k + "_err"] = max(p[k + "_seed_err"], p[k + "_block_err"]) if n > 1 else g[0][k + "_err"]
         out[key] = p
     return out
 
@@ -56,13 +57,15 @@ def main(out_dir):
               f"| {s['mu']:.3f} +- {s['mu_err']:.3f} | {s['phi_bulk']:.4f} +- {s['phi_bulk_err']:.4f} "
               f"| {s['strain']:.2f} | {w[0]:.2f}-{w[1]:.2f} | {s['wall_seconds']:.0f} |")
     p = pooled(rows)
-    print("\nPooled over seeds (error: seed-to-seed standard error; in brackets the runs' block error / sqrt(n)):\n")
+    print("\nPooled over seeds (error: the larger of the seed-to-seed standard error and the runs' block error / "
+          "sqrt(n); in brackets: seed, block):\n")
     print("| mode | Iv nominal | n | Iv_run | I_run | mu | phi_bulk |")
     print("|---|---|---|---|---|---|---|")
     for (mode, iv), q in sorted(p.items(), key=lambda kv: (kv[0][0], kv[1]["Iv_run"])):
         print(f"| {mode} | {iv:.4g} | {q['n']} | {q['Iv_run']:.4f} | {q['I_run']:.4f} "
-              f"| {q['mu']:.3f} +- {q['mu_err']:.3f} ({q['mu_block_err']:.3f}) "
-              f"| {q['phi_bulk']:.4f} +- {q['phi_bulk_err']:.4f} ({q['phi_bulk_block_err']:.4f}) |")
+              f"| {q['mu']:.3f} +- {q['mu_err']:.3f} ({q['mu_seed_err']:.3f}, {q['mu_block_err']:.3f}) "
+              f"| {q['phi_bulk']:.4f} +- {q['phi_bulk_err']:.4f} ({q['phi_bulk_seed_err']:.4f}, "
+              f"{q['phi_bulk_block_err']:.4f}) |")
     print("\nRate minus velocity at the same rate run (pooled points with n > 1), in combined errors:\n")
     rate = {k: v for k, v in p.items() if k[0] == "rate"}
     vel = {k: v for k, v in p.items() if k[0] == "velocity" and v["n"] > 1}
