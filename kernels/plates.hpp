@@ -28,8 +28,8 @@ inline void servo_velocity_controlled(Plate& top, double target_force, double vm
 // shear.rate_control = "rate": the plates' x velocities -V/2 and +V/2 for the coming step, V = gammadot H',
 // H' the distance between the plate planes at the end of the step (each plate moved by its y velocity of this
 // step, the servo's already set: the gap the strain increment and the observables divide by), so that the rate
-// V/H' of every step is gammadot to round-off. H' differs from the mid-step gap by v_y dt / 2, about 1e-7 of H
-// in the reference cell. Returns V.
+// V/H' of every step is gammadot to round-off. H' differs from the mid-step gap by v_y dt / 2: at most 9e-5 of H in
+// the start-up of scenes/shear_lub.toml at Iv = 0.05, 5e-6 (rms) in its steady state. Returns V.
 inline double hold_shear_rate(Plate plates[2], double gammadot, double dt) {
   const double H = (plates[1].y + plates[1].vel.y * dt) - (plates[0].y + plates[0].vel.y * dt);
   const double V = gammadot * H;
