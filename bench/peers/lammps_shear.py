@@ -14,8 +14,9 @@ no damping (densus's contact has none either); the same time step (the run's /re
 mean radii (densus's), binned, rebuilt when a sphere has moved half the skin. densus's contacts act from a
 gap h < eps a (roughness eps = 0.035), LAMMPS's from h < 0: the radii are scaled by 1 + eps/2 (the density by
 its inverse cube, the same masses), so the same pairs touch. Differences that remain: no glued layers and no
-plate planes under the glued layers (densus's plates also touch the free spheres that reach them), and the
-top layer's spheres turn (densus's glued spheres move with their plate). Prints `lammps: N STEPS NPROCS loop_seconds particle_steps_per_second`, from LAMMPS's
+moving top plane (a fixed frictional plane at 1.02 H catches a free sphere that would slip through the top
+layer; the bottom plane is at y = 0 and moves with the bottom layer), and the top layer's spheres turn
+(densus's glued spheres move with their plate). Prints `lammps: N STEPS NPROCS loop_seconds particle_steps_per_second`, from LAMMPS's
 own "Loop time" line. NPROCS > 1 runs `mpirun -np NPROCS` (the Debian build has MPI, no OpenMP styles).
 """
 import os
@@ -79,6 +80,8 @@ fix bottom_plate bottom move linear {-0.5 * V!r} 0.0 0.0
 velocity top set {0.5 * V!r} NULL 0.0
 fix top_xz top setforce 0.0 NULL 0.0
 fix top_servo top aveforce NULL {-sigma * Lx * Lz / max(1, int(np.sum(body == 2)))!r} NULL
+fix bottom_plane moving wall/gran hooke/history {kn!r} {kt!r} 0.0 0.0 {mu!r} 0 yplane 0.0 NULL shear x {-0.5 * V!r}
+fix top_catch moving wall/gran hooke/history {kn!r} {kt!r} 0.0 0.0 {mu!r} 0 yplane NULL {1.02 * H!r}
 timestep {dt!r}
 compute contacts all contact/atom
 compute ncontact all reduce sum c_contacts
