@@ -30,7 +30,7 @@ densus() {  # label threads settings...: prints "label ms_per_step"
   for kv in "$@"; do opts="$opts --set $kv"; done
   for n in 1 "$steps"; do
     /usr/bin/time -f "%e" -o "$tmp/wall$n" "$bin" run "$scene" --set particles.file="$pack" --set prepare.enabled=false \
-      --set run.steps="$n" --threads "$threads" $opts --quiet --out "$tmp/$label-$n" > /dev/null 2>&1
+      --set run.steps="$n" --threads "$threads" $opts --quiet --out "$tmp/$label-$r-$n" > /dev/null 2>&1
   done
   echo "$label $(awk -v s="$steps" 'NR == FNR { a = $1; next } { printf "%.3f", 1e3 * ($1 - a) / (s - 1) }' \
     "$tmp/wall1" "$tmp/wall$steps")"
