@@ -15,6 +15,9 @@ reps=${2:-3}
 steps=${3:-600}
 lag=${4:-25}
 remesh=${REMESH:-50}
+# YADE's implicit lubrication law floods its log after about 1000 steps of this transient (a 2000-step run
+# was still writing after 17 minutes): its steps are timed over at most 600.
+ysteps=${YADE_STEPS:-$((steps < 600 ? steps : 600))}
 root=$(cd "$(dirname "$0")/../.." && pwd)
 bin=${DENSUS:-$root/build/densus}
 tmp=$(mktemp -d)
@@ -37,7 +40,7 @@ densus() {  # label threads settings...: prints "label ms_per_step"
 }
 yade_run() {  # label threads remesh [lub]
   label=$1
-  out=$(cd "$tmp" && yade -n -j "$2" -x "$root/bench/peers/yade_flow.py" "$pack" "$steps" "$dt" ${4:+lub "$eta"} \
+  out=$(cd "$tmp" && yade -n -j "$2" -x "$root/bench/peers/yade_flow.py" "$pack" "$ysteps" "$dt" ${4:+lub "$eta"} \
     remesh="$3" multithread=0 2>&1 | sed -n 's/^yade FlowEngine \[.*\]: .* step with flow \([0-9.]*\) ms.*/\1/p')
   echo "$label $out"
 }

@@ -7,14 +7,14 @@
 # the earlier sweep's values: bench/sweeps/fast_sweep.py OUT.
 #   bench/sweeps/fast_sweep.sh OUT PACK [TARGET] [CAP]
 # PACK: a confined packing of scenes/shear_lub.toml (a run.h5; e.g. `densus run scenes/shear_lub.toml
-# --set run.steps=1 --out P` makes P/run.h5). TARGET: relative standard error of mu (default 0.01), CAP:
-# strain cap of every run (default 8).
+# --set run.steps=1 --out P` makes P/run.h5). TARGET: relative standard error of mu (default 0.0102), CAP:
+# strain cap of every run (default 20).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 out=${1:?OUT}
 pack=$(realpath "${2:?PACK}")
-target=${3:-0.01}
-cap=${4:-8}
+target=${3:-0.0102}  # 1.96 x 0.0102 = 2 %: every point's 95 % interval within +-2 % of its mean
+cap=${4:-20}
 bin=${DENSUS:-build/densus}
 mkdir -p "$out"
 # The plate gap of a run.h5's last frame (the one particles.file reads).
