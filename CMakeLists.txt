@@ -48,56 +48,15 @@ if(NOT git_rc EQUAL 0 OR DENSUS_GIT_VERSION STREQUAL "")
   set(DENSUS_GIT_VERSION "0.1-unknown")
 endif()
 
-# CGAL is slow to compile: it lives in this one translation unit behind flow/triangulation.hpp.
-add_library(densus_triangulation STATIC flow/triangulation.cpp)
-target_include_directories(densus_triangulation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(densus_triangulation PRIVATE CGAL::CGAL)
+# The layers, each folder its own library, linked only downward (docs/architecture.md "Layout"):
+#   components (ecs/components/) <- kernels (kernels/) <- flow (flow/) <- io (ecs/io/, the typed scene and the
+#   world's state helpers) <- core (ecs/: the schedule, the systems, the run loop) <- the command line (tools/).
+# An include that goes up a layer is refused by the `layers` test (tools/check-layers), since a header does
+# not need a link to be included.
+add_library(densus_components STATIC ecs/components/tables.cpp)
+target_include_directories(densus_components PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
-# DEM-PFV pore fluid (flow/): Eigen and CHOLMOD are linked here only (the run loop calls it through PoreFlow;
-# a scene without fluid.coupling builds no network).
-find_package(Eigen3 REQUIRED NO_MODULE)
-find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
-find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
-add_library(densus_flow STATIC
-  flow/pore_geometry.cpp
-  flow/pore_network.cpp
-  flow/fluid_forces.cpp
-  flow/pressure_solver.cpp
-  flow/pore_flow.cpp
-)
-target_include_directories(densus_flow PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${CHOLMOD_INCLUDE_DIR})
-target_link_libraries(densus_flow PUBLIC densus_triangulation TBB::tbb PRIVATE Eigen3::Eigen ${CHOLMOD_LIBRARY})
-
-# Core library: the world, its kernels, the systems and the run driver. No CGAL or CHOLMOD here:
-# a dry scene pays only for what it uses. A system is one file in ecs/systems/ (picked up here)
-# plus its line in ecs/systems/registry.cpp.
-file(GLOB DENSUS_SYSTEM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ecs/systems/*.cpp)
-add_library(densus_core STATIC
-  ecs/pair_table.cpp
-  ecs/io/scene.cpp
-  ecs/io/scene_schema.cpp
-  ecs/io/h5.cpp
-  ecs/io/particle_files.cpp
-  ecs/io/snapshot.cpp
-  ecs/io/restart.cpp
-  ecs/io/restart_plan.cpp
-  ecs/io/summary.cpp
-  ecs/settings.cpp
-  ecs/time_step.cpp
-  ecs/setup.cpp
-  ecs/neighbour_rebuild.cpp
-  ecs/pore_flow_build.cpp
-  ecs/thread_trial.cpp
-  ecs/particle_order.cpp
-  ecs/observe.cpp
-  ecs/steady_state.cpp
-  ecs/progress.cpp
-  ecs/io/scene_text.cpp
-  ecs/schedule.cpp
-  ecs/simulation.cpp
-  ecs/simulation_script.cpp
-  ${DENSUS_SYSTEM_SOURCES}
-  ecs/io/xdmf.cpp
+add_library(densus_kernels STATIC
   kernels/cell_list.cpp
   kernels/contact.cpp
   kernels/walls.cpp
@@ -112,10 +71,68 @@ add_library(densus_core STATIC
   kernels/guards.cpp
   kernels/energy.cpp
 )
-target_include_directories(densus_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
-target_link_libraries(densus_core PUBLIC TBB::tbb ${HDF5_C_LIBRARIES} tomlplusplus::tomlplusplus densus_triangulation densus_flow
+target_link_libraries(densus_kernels PUBLIC densus_components TBB::tbb)
+
+# CGAL is slow to compile: it lives in this one translation unit behind flow/triangulation.hpp.
+add_library(densus_triangulation STATIC flow/triangulation.cpp)
+target_link_libraries(densus_triangulation PUBLIC densus_components PRIVATE CGAL::CGAL)
+
+# DEM-PFV pore fluid (flow/): Eigen and CHOLMOD are linked here only (the run loop calls it through PoreFlow;
+# a scene without fluid.coupling builds no network).
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+add_library(densus_flow STATIC
+  flow/pore_geometry.cpp
+  flow/pore_network.cpp
+  flow/fluid_forces.cpp
+  flow/pressure_solver.cpp
+  flow/pore_flow.cpp
+)
+target_include_directories(densus_flow PRIVATE ${CHOLMOD_INCLUDE_DIR})
+target_link_libraries(densus_flow PUBLIC densus_kernels densus_triangulation PRIVATE Eigen3::Eigen ${CHOLMOD_LIBRARY})
+
+# Input and output: scene files and their typed settings, HDF5 run files (frames, /pairs, /restart), summary.json,
+# run.xdmf; and the world's state helpers they share with the run loop (the id and space orders, the steady state).
+add_library(densus_io STATIC
+  ecs/io/scene.cpp
+  ecs/io/scene_schema.cpp
+  ecs/io/scene_text.cpp
+  ecs/io/h5.cpp
+  ecs/io/particle_files.cpp
+  ecs/io/snapshot.cpp
+  ecs/io/restart.cpp
+  ecs/io/restart_plan.cpp
+  ecs/io/summary.cpp
+  ecs/io/xdmf.cpp
+  ecs/settings.cpp
+  ecs/steady_state.cpp
+  ecs/particle_order.cpp
+  ecs/world.cpp
+)
+target_include_directories(densus_io PUBLIC ${HDF5_INCLUDE_DIRS})
+target_link_libraries(densus_io PUBLIC densus_flow ${HDF5_C_LIBRARIES} tomlplusplus::tomlplusplus
                       PRIVATE nlohmann_json::nlohmann_json)
-target_compile_definitions(densus_core PUBLIC ${HDF5_DEFINITIONS})
+target_compile_definitions(densus_io PUBLIC ${HDF5_DEFINITIONS})
+
+# The run loop: the world's systems (one file each in ecs/systems/, picked up here, plus a line in
+# ecs/systems/registry.cpp), the schedule, set-up, rebuild policies, the simulation. No CGAL or CHOLMOD here:
+# a dry scene pays only for what it uses.
+file(GLOB DENSUS_SYSTEM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ecs/systems/*.cpp)
+add_library(densus_core STATIC
+  ecs/time_step.cpp
+  ecs/setup.cpp
+  ecs/neighbour_rebuild.cpp
+  ecs/pore_flow_build.cpp
+  ecs/thread_trial.cpp
+  ecs/observe.cpp
+  ecs/progress.cpp
+  ecs/schedule.cpp
+  ecs/simulation.cpp
+  ecs/simulation_script.cpp
+  ${DENSUS_SYSTEM_SOURCES}
+)
+target_link_libraries(densus_core PUBLIC densus_io PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(densus tools/densus.cpp)
 target_link_libraries(densus PRIVATE densus_core CLI11::CLI11 nlohmann_json::nlohmann_json)
@@ -135,7 +152,7 @@ find_package(Python COMPONENTS Interpreter Development.Module QUIET)
 set(PYBIND11_FINDPYTHON ON)
 find_package(pybind11 CONFIG QUIET)
 if(pybind11_FOUND AND Python_FOUND AND NOT CMAKE_CXX_FLAGS MATCHES "sanitize")
-  set(densus_libraries densus_triangulation densus_flow densus_core)
+  set(densus_libraries densus_components densus_kernels densus_triangulation densus_flow densus_io densus_core)
   foreach(lib ${densus_libraries})
     get_target_property(src ${lib} SOURCES)
     add_library(${lib}_pic STATIC ${src})

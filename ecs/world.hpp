@@ -1,5 +1,6 @@
-// The world: entity components as structure-of-arrays, the pair table, the plates and the run state.
-// Kernels never see World whole; they take spans of the components they use (systems pass them).
+// The world: the components (ecs/components/: the cell, particles, pairs, plates) and the run state.
+// Kernels never see World; they take spans of the components they use, or the component types of
+// ecs/components/ (systems pass them).
 #pragma once
 #include <cstdint>
 #include <map>
@@ -8,166 +9,16 @@
 #include <string>
 #include <vector>
 
-#include "ecs/pair_fields.hpp"
+#include "ecs/components/box.hpp"
+#include "ecs/components/pairs.hpp"
+#include "ecs/components/particles.hpp"
+#include "ecs/components/plates.hpp"
+#include "ecs/components/vec3.hpp"
 #include "ecs/pair_rows.hpp"
 #include "ecs/run_warnings.hpp"
-#include "ecs/vec3.hpp"
 #include "kernels/lubrication_work.hpp"
 
 namespace densus {
-
-// The cell: periodic in x and z with lengths Lx, Lz; y bounded by the plates, or, in the Lees-Edwards
-// mode (Ly > 0, shear.boundary = "lees_edwards"), periodic in y too with sheared images: the image of the
-// cell at +Ly is shifted by le_offset along x and moves at +le_speed along x (Lees & Edwards, J. Phys. C 5
-// (1972) 1921; Allen & Tildesley, Computer Simulation of Liquids, 2nd ed. 2017, chapter 11 (shear flow), the
-// "sliding brick" boundaries; LAMMPS fix deform with remap v). Positions and velocities are lab-frame: a
-// sphere leaving through y = Ly re-enters at y = 0 shifted by -le_offset with its x velocity lowered by
-// le_speed.
-struct Box {
-  double Lx = 1, Lz = 1;
-  double Ly = 0;         // > 0: Lees-Edwards (periodic in y); 0: plates bound y
-  double le_offset = 0;  // x shift of the image at +Ly, in [0, Lx): gammadot Ly t mod Lx
-  double le_speed = 0;   // x velocity of the image at +Ly relative to the cell: V = gammadot Ly
-  bool sheared() const { return Ly > 0; }
-  // Differences of wrapped positions lie in (-L, L): one conditional shift, no division (the general
-  // case, for arbitrary vectors, falls back to rounding).
-  static double image(double d, double L) {
-    if (d > 0.5 * L) {
-      d -= L;
-      if (d > 0.5 * L) d -= L * std::nearbyint(d / L);
-    } else if (d < -0.5 * L) {
-      d += L;
-      if (d < -0.5 * L) d -= L * std::nearbyint(d / L);
-    }
-    return d;
-  }
-  // Lees-Edwards: the number of y periods k taken off a raw difference d = x_j - x_i; the image used is
-  // x_j - k (le_offset, Ly, 0), moving at v_j - k le_speed x (0 without Lees-Edwards).
-  int y_periods(double dy) const { return sheared() ? int(std::nearbyint(dy / Ly)) : 0; }
-  // Minimum image of a raw difference d = x_j - x_i (the y images first, their x shift, then x and z).
-  Vec3 min_image(Vec3 d) const {
-    if (sheared()) {
-      const double k = std::nearbyint(d.y / Ly);
-      d.y -= k * Ly;
-      d.x -= k * le_offset;
-    }
-    d.x = image(d.x, Lx);
-    d.z = image(d.z, Lz);
-    return d;
-  }
-  // x velocity to add to v_j - v_i for the image min_image chose (raw difference d): -k le_speed.
-  double image_vx(const Vec3& d) const { return -y_periods(d.y) * le_speed; }
-  Vec3 wrap(Vec3 p) const {
-    if (sheared()) {
-      const double k = std::floor(p.y / Ly);
-      p.y -= k * Ly;
-      p.x -= k * le_offset;
-    }
-    p.x -= Lx * std::floor(p.x / Lx);
-    p.z -= Lz * std::floor(p.z / Lz);
-    return p;
-  }
-  // Wrap a moving sphere (Lees-Edwards): position into the cell and its x velocity with the image it
-  // came from (remap v).
-  void wrap_sheared(Vec3& p, Vec3& v) const {
-    const double k = std::floor(p.y / Ly);
-    if (k != 0) {
-      p.y -= k * Ly;
-      p.x -= k * le_offset;
-      v.x -= k * le_speed;
-    }
-    p.x -= Lx * std::floor(p.x / Lx);
-    p.z -= Lz * std::floor(p.z / Lz);
-  }
-};
-
-enum class Body : uint8_t { free = 0, bottom = 1, top = 2 };
-
-// Particle components, one contiguous array per field.
-struct Particles {
-  std::vector<Vec3> pos, vel, omega, force, torque;
-  std::vector<double> radius, mass, inertia;
-  std::vector<int64_t> id;
-  std::vector<uint8_t> body;  // Body: free or glued to a plate
-  std::size_t size() const { return pos.size(); }
-  void resize(std::size_t n);
-  void add(const Vec3& p, double r, double density, int64_t ident);
-};
-
-// Pair entities with their components, one vector per field of ecs/pair_fields.hpp (i, j besides).
-struct PairFieldInfo {
-  const char* name;
-  int width;  // values per pair
-  bool keep, exported, restart, lub_only;
-  const char* doc;
-};
-
-struct Pairs {
-  std::vector<uint32_t> i, j;
-#define DENSUS_X(name, T, width, keep, exported, restart, lub_only, doc) std::vector<T> name;
-  DENSUS_PAIR_FIELDS(DENSUS_X)
-#undef DENSUS_X
-  bool lubricated = false;  // the lub_only fields are sized
-  std::size_t size() const { return i.size(); }
-  void resize(std::size_t n);
-  // f(info, vector) for every field of the table, in its order.
-  template <class F>
-  void for_each_field(F&& f) {
-#define DENSUS_X(name, T, width, keep, exported, restart, lub_only, doc) \
-  f(PairFieldInfo{#name, width, keep, exported, restart, lub_only, doc}, name);
-    DENSUS_PAIR_FIELDS(DENSUS_X)
-#undef DENSUS_X
-  }
-  // f(info, a.field, b.field) for every field: two tables side by side (the rebuild merge).
-  template <class F>
-  static void zip_fields(Pairs& a, const Pairs& b, F&& f) {
-#define DENSUS_X(name, T, width, keep, exported, restart, lub_only, doc) \
-  f(PairFieldInfo{#name, width, keep, exported, restart, lub_only, doc}, a.name, b.name);
-    DENSUS_PAIR_FIELDS(DENSUS_X)
-#undef DENSUS_X
-  }
-  template <class F>
-  void for_each_field(F&& f) const {
-    const_cast<Pairs*>(this)->for_each_field([&](const PairFieldInfo& info, const auto& v) { f(info, v); });
-  }
-};
-
-// The table as data (names and flags), for the schedule and `densus check`.
-const std::vector<PairFieldInfo>& pair_fields();
-
-// Replace the pair set by the new sorted candidate list (i < j), carrying the state of every pair
-// that persists (springs, normals, lubrication state) so a rebuild never makes a force jump.
-void rebuild_pairs(Pairs& pairs, std::vector<uint32_t>&& ni, std::vector<uint32_t>&& nj);
-
-// Sorted union of two sorted pair lists (i, j) in place in (ai, aj); flag[p] = 1 where the pair is in b.
-void merge_pair_lists(std::vector<uint32_t>& ai, std::vector<uint32_t>& aj, std::span<const uint32_t> bi,
-                      std::span<const uint32_t> bj, std::vector<uint8_t>& flag);
-
-// CSR index from particle to its pairs: pairs of particle k are entries[offsets[k] .. offsets[k+1]),
-// each a pair index; the sign (+1 when k is the pair's i) follows from comparing ids.
-struct PairIndex {
-  std::vector<uint32_t> offsets;
-  std::vector<uint32_t> entries;
-  void build(std::span<const uint32_t> pi, std::span<const uint32_t> pj, std::size_t n_particles);
-};
-
-// Per-particle contact state against the two plate planes (index 0 bottom, 1 top).
-struct WallContacts {
-  std::vector<Vec3> spring[2];
-  std::vector<Vec3> force[2];   // force on the particle from plate w
-  std::vector<Vec3> torque[2];  // its torque on the particle
-  std::vector<double> gap[2];
-  std::vector<double> slip[2];  // Coulomb slip dissipation of this step (kernels/contact.hpp), 0 out of contact
-  void resize(std::size_t n);
-};
-
-// A plate: a plane at height y with its glued first layer moving rigidly with it.
-struct Plate {
-  double y = 0;
-  Vec3 vel;         // plate velocity (x prescribed, y from the servo for the top plate)
-  double mass = 0;  // plate plus glued particles (servo inertia)
-  Vec3 force;       // force on the plate body from the free particles (last step)
-};
 
 enum class Phase : int { prepare = 0, shear = 1 };
 

@@ -16,6 +16,7 @@
 //   of a pending one (pending_inputs()), and rebuild from them (the flow is incompressible: the pressures
 //   are recomputed by the next solve).
 #pragma once
+#include <cstdint>
 #include <array>
 #include <future>
 #include <memory>

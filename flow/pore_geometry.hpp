@@ -4,7 +4,7 @@
 #pragma once
 #include <array>
 
-#include "ecs/vec3.hpp"
+#include "ecs/components/vec3.hpp"
 
 namespace densus {
 

@@ -10,7 +10,7 @@
 #include <span>
 #include <vector>
 
-#include "ecs/world.hpp"
+#include "ecs/components/box.hpp"
 
 namespace densus {
 

@@ -6,9 +6,11 @@
 // Lever arms are a_i + h/2 and a_j + h/2 (they sum to the centre distance, so a rigid rotation of
 // the pair gives exactly zero slip; they differ from a_i by at most eps/2).
 #pragma once
+#include <cstdint>
 #include <span>
 
-#include "ecs/world.hpp"
+#include "ecs/components/box.hpp"
+#include "ecs/components/pairs.hpp"
 
 namespace densus {
 

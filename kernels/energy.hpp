@@ -10,9 +10,10 @@
 // The leapfrog identity 1/2 m (v+^2 - v-^2) = F . (v+ + v-)/2 dt closes the books with the kinetic
 // energy taken as the mean of the two half steps around the force instant (ecs/systems/energy.cpp).
 #pragma once
+#include <cstdint>
 #include <span>
 
-#include "ecs/world.hpp"
+#include "ecs/components/plates.hpp"
 #include "kernels/contact.hpp"
 
 namespace densus {

@@ -7,7 +7,7 @@
 #include <span>
 #include <string>
 
-#include "ecs/vec3.hpp"
+#include "ecs/components/vec3.hpp"
 
 namespace densus {
 

@@ -1,4 +1,5 @@
 #include "kernels/integrate.hpp"
+#include "ecs/components/particles.hpp"
 
 #include <atomic>
 #include <stdexcept>

@@ -1,9 +1,12 @@
 // Gather of pair forces per particle (fixed order, no atomics) and the leapfrog integrator.
 #pragma once
+#include <cstdint>
 #include <span>
 #include <vector>
 
-#include "ecs/world.hpp"
+#include "ecs/components/box.hpp"
+#include "ecs/components/pairs.hpp"
+#include "ecs/components/plates.hpp"
 
 namespace densus {
 

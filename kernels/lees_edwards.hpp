@@ -19,7 +19,7 @@
 #include <algorithm>
 #include <span>
 
-#include "ecs/vec3.hpp"
+#include "ecs/components/vec3.hpp"
 
 namespace densus {
 

@@ -1,4 +1,5 @@
 #include "kernels/lubrication.hpp"
+#include "ecs/components/particles.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -27,10 +27,11 @@
 // (1 - phi = 2 % at dt S = 0.3). The run reports the max and mean of dt S so the accuracy can be judged
 // (lubrication.step_factor).
 #pragma once
+#include <cstdint>
 #include <cmath>
 #include <span>
 
-#include "ecs/world.hpp"
+#include "ecs/components/pairs.hpp"
 
 namespace densus {
 

@@ -1,4 +1,5 @@
 #include "kernels/lubrication_implicit.hpp"
+#include "ecs/components/particles.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -19,6 +19,7 @@
 // accuracy limit on dt from the viscous rates; theta = 1 (backward Euler) damps the stiffest modes
 // fully but is first order. Glued spheres move with their plate: their Delta is zero in the solve.
 #pragma once
+#include <cstdint>
 #include <span>
 #include <vector>
 

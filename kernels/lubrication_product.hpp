@@ -6,6 +6,7 @@
 // written in pair order for the fixed-order CSR gather. The applied forces of the solve are summed in the
 // blocks too (the drag is linear: f(u- + theta x0) + theta sum_k alpha_k f(p_k)), and written to the pairs once.
 #pragma once
+#include <cstdint>
 #include <span>
 
 #include "kernels/lubrication.hpp"

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "ecs/vec3.hpp"
+#include "ecs/components/vec3.hpp"
 
 namespace densus {
 

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "ecs/world.hpp"
+#include "ecs/components/box.hpp"
 
 namespace densus {
 

@@ -7,10 +7,11 @@
 // With `maxwell_coef` (lub_coef, 4 per pair, nu_n first) the normal term is its dashpot part only,
 // -|F_n|^2 / nu_n (the series spring stores and returns energy; docs/model.md section 3): then P <= 0 always.
 #pragma once
+#include <cstdint>
 #include <span>
 
 #include "kernels/grain.hpp"
-#include "ecs/vec3.hpp"
+#include "ecs/components/vec3.hpp"
 
 namespace densus {
 

@@ -1,4 +1,5 @@
 #include "kernels/plates.hpp"
+#include "ecs/components/particles.hpp"
 
 #include "kernels/grain.hpp"
 

@@ -1,8 +1,9 @@
 // The two plates and their glued first layers as rigid bodies, and the top-plate servo.
 #pragma once
+#include <cstdint>
 #include <span>
 
-#include "ecs/world.hpp"
+#include "ecs/components/plates.hpp"
 
 namespace densus {
 

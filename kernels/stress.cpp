@@ -1,4 +1,5 @@
 #include "kernels/stress.hpp"
+#include "ecs/components/particles.hpp"
 
 #include <cmath>
 

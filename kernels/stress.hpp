@@ -5,10 +5,11 @@
 // to the sphere centre; with them the volume average matches the boundary traction exactly in
 // steady state.
 #pragma once
+#include <cstdint>
 #include <span>
 #include <vector>
 
-#include "ecs/world.hpp"
+#include "ecs/components/plates.hpp"
 
 namespace densus {
 

@@ -1,5 +1,7 @@
 #include "kernels/walls.hpp"
 
+#include "ecs/components/particles.hpp"
+
 #include "kernels/grain.hpp"
 
 namespace densus {

@@ -2,9 +2,10 @@
 // the plate taken as a sphere of infinite radius (k_n = kn_over_r * 2 a_k, eps = roughness * a_k).
 // Only free spheres touch the planes; glued ones move with their plate.
 #pragma once
+#include <cstdint>
 #include <span>
 
-#include "ecs/world.hpp"
+#include "ecs/components/plates.hpp"
 #include "kernels/contact.hpp"
 
 namespace densus {

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "ecs/io/h5.hpp"
-#include "ecs/vec3.hpp"
+#include "ecs/components/vec3.hpp"
 
 namespace densus::h5_tables {
 

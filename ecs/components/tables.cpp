@@ -1,7 +1,11 @@
+// The component tables: particle, pair and plate-contact arrays resized together, the pair table rebuilt
+// with its persisting state, and the particle-to-pair CSR index.
 #include <cmath>
 #include <type_traits>
 
-#include "ecs/world.hpp"
+#include "ecs/components/pairs.hpp"
+#include "ecs/components/particles.hpp"
+#include "ecs/components/plates.hpp"
 
 namespace densus {
 
