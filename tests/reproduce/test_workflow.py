@@ -140,6 +140,18 @@ class Presets(unittest.TestCase):
         with self.assertRaises(KeyError):
             points.paper_points(ROOT, "nonsense")
 
+    def test_viscous_preset(self):
+        # the full model alone, the 8 Iv in rate mode at the small I; no dry, roughness, coupled or /pairs points
+        pts = points.paper_points(ROOT, "viscous")
+        self.assertEqual([(s, n) for s, n, *_ in pts], [("NSRT", f"iv{iv:g}") for iv in points.IVS_VISCOUS])
+        self.assertEqual(len(pts), 8)
+        for s, n, base, over, label, pairs in pts:
+            self.assertTrue(base.endswith("scenes/shear_lub.toml"))
+            self.assertEqual(over["shear.rate_control"], "rate")
+            self.assertEqual(over["shear.inertial_number"], points.VISCOUS_I)
+            self.assertFalse(pairs)
+        self.assertEqual(self.keys("viscous", coupled=False), self.keys("viscous"))
+
 
 class Transients(unittest.TestCase):
     def test_peak_and_window_means(self):

@@ -41,11 +41,22 @@ QUICK = {"particles.count": 200, "run.strain": 2.0, "run.average_from_strain": 1
 # Presets: "full" is the paper's (N = 1000, the scenes' strain 6, dry 5); "quick" N = 200 to strain 2 at two
 # Iv; "reduced" N = 1000 to strain 4 (averaged from 1.5), all Iv for the full model, fewer for the
 # other variants and one coupled point: what fits a shared 2-core machine in about an hour (bench/RESULTS.md).
+# "viscous": the full model alone at the 8 Iv of the stopping-rule sweep in the viscous limit: rate control
+# "rate" (the plates move at gammadot H(t), so the Iv and I run are the scene's) and I = VISCOUS_I instead of the
+# paper's 0.14, where the Stokes number I^2/Iv is at most 0.08 and mu and phi_bulk no longer depend on I within
+# their errors (bench/results/accuracy.md, "Viscous limit"); each point stops at a 2 % standard error of mu
+# (strain cap VISCOUS_STRAIN). No dry, roughness, coupled or distribution points.
+IVS_VISCOUS = [0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.3, 0.45]
+VISCOUS_I, VISCOUS_STRAIN = 0.02, 12.0
+VISCOUS = {"shear.rate_control": "rate", "shear.inertial_number": VISCOUS_I, "run.target_mu_rel_err": 0.02,
+           "run.strain": VISCOUS_STRAIN}
 PRESETS = {
     "full": {"base": {}, "ivs": IVS_FULL, "variant_ivs": IVS_FULL, "coupled_ivs": COUPLED_IVS_FULL},
     "quick": {"base": QUICK, "ivs": IVS_QUICK, "variant_ivs": IVS_QUICK, "coupled_ivs": COUPLED_IVS_QUICK},
     "reduced": {"base": {"run.strain": 4.0, "run.average_from_strain": 1.5}, "ivs": IVS_FULL,
                 "variant_ivs": [0.025, 0.2, 0.45], "coupled_ivs": [TRANSIENT_IV]},
+    "viscous": {"base": VISCOUS, "ivs": IVS_VISCOUS, "variant_ivs": [], "coupled_ivs": [], "dry": False,
+                "roughness": [], "distribution_ivs": []},
 }
 PAIR_FRAMES_PER_STRAIN = 10
 # The start-up from the affine profile at high Iv presses contacts far beyond the steady overlaps: at
@@ -134,15 +145,16 @@ def paper_points(root, preset, coupled=True):
     lub, dry = os.path.join(root, "scenes/shear_lub.toml"), os.path.join(root, "scenes/shear_dry.toml")
     pfv = os.path.join(root, "scenes/shear_pfv.toml")
     base = dict(pr["base"])
-    pts = [("dry", "iv0", dry, dict(base), "dry", True)]
+    dist_ivs = pr.get("distribution_ivs", DISTRIBUTION_IVS)
+    pts = [("dry", "iv0", dry, dict(base), "dry", True)] if pr.get("dry", True) else []
     for series, (label, over) in VARIANTS.items():
         for iv in pr["ivs"] if series == "NSRT" else pr["variant_ivs"]:
             pts.append((series, f"iv{iv:g}", lub, {**base, **over, **guard(iv), "fluid.viscous_number": iv}, label,
-                        series == "NSRT" and iv in DISTRIBUTION_IVS))
-    for eps in ROUGHNESS:
+                        series == "NSRT" and iv in dist_ivs))
+    for eps in pr.get("roughness", ROUGHNESS):
         over = {**base, **guard(ROUGHNESS_IV), "fluid.viscous_number": ROUGHNESS_IV, "contact.roughness": eps}
         pts.append(("roughness", f"eps{eps:g}", lub, over, f"eps/a = {eps:g}", False))
-    if coupled:
+    if coupled and pr["coupled_ivs"]:
         for iv in pr["coupled_ivs"]:
             pts.append(("coupled", f"iv{iv:g}", pfv, {**base, "fluid.viscous_number": iv}, COUPLED[0], False))
         pts.append(("uncoupled", f"iv{TRANSIENT_IV:g}", pfv,

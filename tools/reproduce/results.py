@@ -74,9 +74,10 @@ def paper_comparison(series_csvs, rough_points, dist_json="results/distributions
     by = {label: rheology.ok_rows(path) for path, label in series_csvs if os.path.exists(path)}
     full = next((rows for label, rows in by.items() if label.startswith("all terms")), [])
     out = ["| paper | quantity | this run |", "|---|---|---|"]
-    dry = next((r for rows in by.values() for r in rows if num(r, "Iv") == 0), {})
-    out.append(f"| dry: mu1 = {boyer.MU1:g}, phi_m = {boyer.PHI_M:g} (Boyer's constants, matched by the paper's dry "
-               f"case) | mu, phi dry | {_fmt(num(dry, 'mu'))}, {_fmt(num(dry, 'phi'))} |")
+    dry = next((r for rows in by.values() for r in rows if num(r, "Iv") == 0), None)
+    if dry is not None:
+        out.append(f"| dry: mu1 = {boyer.MU1:g}, phi_m = {boyer.PHI_M:g} (Boyer's constants, matched by the paper's dry "
+                   f"case) | mu, phi dry | {_fmt(num(dry, 'mu'))}, {_fmt(num(dry, 'phi'))} |")
     r = _nearest([x for x in full if num(x, "Iv") > 0], 0.21)
     if r:
         mu = num(r, "mu")
@@ -139,7 +140,8 @@ def provenance(table):
 
 
 def write(path, table, series_csvs, rough_points, transients, preset):
-    note = {"quick": " (quick: small N, short strain)", "reduced": " (reduced: N = 1000, strain 4, fewer points)"}
+    note = {"quick": " (quick: small N, short strain)", "reduced": " (reduced: N = 1000, strain 4, fewer points)",
+            "viscous": " (viscous: the full model in rate mode at a small inertial number, N = 1000)"}
     parts = [f"# densus: the paper's figures from fresh runs{note.get(preset, '')}",
              "", f"Paper targets (docs/model.md section 9): the dry case matches mu1 = {boyer.MU1:g} and phi_m = "
              f"{boyer.PHI_M:g}; the full model follows Boyer's law for 0 <= Iv < 0.45; at Iv = 0.21 contacts carry "
@@ -151,8 +153,9 @@ def write(path, table, series_csvs, rough_points, transients, preset):
              "figures/distributions_cartesian.png and _polar.png (dry, Iv = 0.025, Iv = 0.2; table in "
              "results/distributions.csv).", "", "## Runs", "", runs_table(table), "", "## Series against Boyer's law"]
     parts += [rheology.table(c, label) for c, label in series_csvs]
-    parts += ["## Against the paper's numbers", "", paper_comparison(series_csvs, rough_points), "",
-              "## Roughness sensitivity", "", roughness_table(rough_points), "",
-              "## Coupled versus uncoupled transients", "", transients, "", "## Provenance", "", provenance(table), ""]
+    parts += ["## Against the paper's numbers", "", paper_comparison(series_csvs, rough_points), ""]
+    if rough_points:  # a preset without the roughness points (viscous) has no such section
+        parts += ["## Roughness sensitivity", "", roughness_table(rough_points), ""]
+    parts += ["## Coupled versus uncoupled transients", "", transients, "", "## Provenance", "", provenance(table), ""]
     with open(path, "w") as f:
         f.write("\n".join(parts))

@@ -22,7 +22,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 from densus_analysis import boyer  # noqa: E402  (the law of Boyer, Guazzelli & Pouliquen 2011)
 
 PARTS = [("mu_contact", "contact"), ("mu_lub_normal", "lubrication, normal"), ("mu_lub_shear", "lubrication, shear"),
-         ("mu_inertial", "inertial")]
+         ("mu_inertial", "inertial"), ("mu_fluid_viscous", r"fluid's own $\eta\dot\gamma$")]
 
 
 boyer_mu, boyer_phi = boyer.mu, boyer.phi  # the names plot_mu_phi uses
@@ -80,8 +80,8 @@ def table(path, label=None):
     label = label or (rows[-1]["label"] if rows else path)
     out = [f"\n{label} ({path})\n",
            "| Iv | I | mu | mu_B | (mu-mu_B)/mu_B | phi | phi_B | phi-phi_B | phi_bulk | contact | lub N | lub S |"
-           " inertial | sigma_xy/T_x | max/mean dt D |",
-           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+           " inertial | fluid | sigma_xy/T_x | max/mean dt D |",
+           "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     prev, crossing = None, None
     for r in rows:
         iv = num(r, "Iv")
@@ -92,7 +92,7 @@ def table(path, label=None):
         out.append(f"| {iv:.3g} | {num(r, 'I'):.3g} | {mu:.3f} +- {num(r, 'mu_err'):.3f} | {mub:.3f} | "
                    f"{100 * (mu - mub) / mub:+.1f} % | {phi:.3f} +- {num(r, 'phi_err'):.3f} | {phib:.3f} | "
                    f"{phi - phib:+.3f} | {num(r, 'phi_bulk'):.3f} | {c:.3f} | {ln:.3f} | {ls:.3f} | "
-                   f"{num(r, 'mu_inertial'):.4f} | {num(r, 'sigma_xy_over_Tx'):.3f} | "
+                   f"{num(r, 'mu_inertial'):.4f} | {num(r, 'mu_fluid_viscous'):.3f} | {num(r, 'sigma_xy_over_Tx'):.3f} | "
                    f"{num(r, 'max_dt_D'):.2f}/{num(r, 'mean_dt_D'):.2f} |")
         d = lub - c
         if prev is not None and prev[1] < 0 <= d and crossing is None:
