@@ -1,4 +1,8 @@
 cmake_minimum_required(VERSION 3.20)
+# The project's Release flags, as the cache's default: set before project() so that the compiler's own default
+# (-O3) does not replace them, and a -DCMAKE_CXX_FLAGS_RELEASE=... given by the user is kept.
+# No -ffast-math: results must be reproducible and NaN checks must work.
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG" CACHE STRING "C++ flags of Release builds (densus default: -O2 -DNDEBUG)")
 # C is enabled because FindHDF5 needs it.
 project(densus C CXX)
 
@@ -8,8 +12,6 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-# No -ffast-math: results must be reproducible and NaN checks must work.
-set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 # sqrt need not set errno: without this GCC follows every sqrtsd with a test and a libm call path.
 # Results are unchanged (errno is never read).
@@ -40,6 +42,25 @@ find_package(tomlplusplus REQUIRED)
 find_package(CGAL REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+
+# The Python the tests and tools run with: the first python3 on PATH that imports numpy and h5py (a python3
+# earlier on PATH, a pyenv shim for example, may lack them). -DDENSUS_PYTHON=... chooses another.
+if(NOT DENSUS_PYTHON)
+  string(REPLACE ":" ";" densus_path "$ENV{PATH}")
+  foreach(dir IN LISTS densus_path)
+    if(EXISTS "${dir}/python3")
+      execute_process(COMMAND "${dir}/python3" -c "import numpy, h5py" RESULT_VARIABLE py_rc OUTPUT_QUIET ERROR_QUIET)
+      if(py_rc EQUAL 0)
+        set(DENSUS_PYTHON "${dir}/python3" CACHE FILEPATH "python3 with numpy and h5py, for the tests and tools")
+        break()
+      endif()
+    endif()
+  endforeach()
+  if(NOT DENSUS_PYTHON)
+    message(WARNING "no python3 with numpy and h5py on PATH: the Python tests are not built (tools/setup installs "
+                    "python3-numpy and python3-h5py)")
+  endif()
+endif()
 
 # The version `densus --version` prints: git describe at configure time, or the project's when not a checkout.
 execute_process(COMMAND git describe --always --dirty WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}
@@ -145,8 +166,8 @@ target_link_libraries(densus-xdmf PRIVATE densus_core)
 # installs): built into build/python when pybind11 is found, for the python3 the tests use, and not in sanitizer
 # builds (an instrumented module does not load into an uninstrumented interpreter). It links position-independent
 # copies of the libraries (same sources, options and links), so that the CLI's own code is unchanged.
-if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
-  set(Python_EXECUTABLE /usr/bin/python3)
+if(NOT DEFINED Python_EXECUTABLE AND DENSUS_PYTHON)
+  set(Python_EXECUTABLE ${DENSUS_PYTHON})
 endif()
 find_package(Python COMPONENTS Interpreter Development.Module QUIET)
 set(PYBIND11_FINDPYTHON ON)
@@ -234,71 +255,84 @@ if(DENSUS_TESTS)
     set_tests_properties(tsan_catches_a_race PROPERTIES PASS_REGULAR_EXPRESSION "ThreadSanitizer: data race"
                          ENVIRONMENT "TSAN_OPTIONS=halt_on_error=0:exitcode=0")
   endif()
-  # The analysis package tools/python/densus_analysis with Debian's python3 (numpy, h5py, matplotlib): synthetic
-  # data with known answers, and two 200-sphere runs of this densus against which the row stress, block averages
-  # and stopping rule must agree with the C++ (tests/test_against_densus.py).
-  add_test(NAME analysis_python
-           COMMAND /usr/bin/python3 -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/tools/python/tests
-                   -t ${CMAKE_CURRENT_SOURCE_DIR}/tools/python/tests)
-  set_tests_properties(analysis_python PROPERTIES TIMEOUT 120
-                       ENVIRONMENT "MPLBACKEND=Agg;DENSUS=$<TARGET_FILE:densus>")
-  if(DENSUS_PYTHON_MODULE)
-    # the module against the CLI on a 200-sphere dry scene (tools/python/tests/module/test_module.py)
-    add_test(NAME python_module COMMAND /usr/bin/python3 -m unittest discover
-                                        -s ${CMAKE_CURRENT_SOURCE_DIR}/tools/python/tests/module)
-    set_tests_properties(python_module PROPERTIES TIMEOUT 300
-                         ENVIRONMENT "DENSUS_PYTHON=${CMAKE_CURRENT_BINARY_DIR}/python;DENSUS=$<TARGET_FILE:densus>")
+  # The include layers (tools/check-layers; docs/architecture.md "Layout"): the tree, and a planted upward include
+  # that the check must refuse.
+  add_test(NAME layers COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/check-layers ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME layers_self_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/check-layers --self-test)
+  if(DENSUS_PYTHON)
+    # The analysis package tools/python/densus_analysis with Debian's python3 (numpy, h5py, matplotlib): synthetic
+    # data with known answers, and two 200-sphere runs of this densus against which the row stress, block averages
+    # and stopping rule must agree with the C++ (tests/test_against_densus.py).
+    add_test(NAME analysis_python
+             COMMAND ${DENSUS_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/tools/python/tests
+                     -t ${CMAKE_CURRENT_SOURCE_DIR}/tools/python/tests)
+    set_tests_properties(analysis_python PROPERTIES TIMEOUT 120
+                         ENVIRONMENT "MPLBACKEND=Agg;DENSUS=$<TARGET_FILE:densus>")
+    if(DENSUS_PYTHON_MODULE)
+      # the module against the CLI on a 200-sphere dry scene (tools/python/tests/module/test_module.py)
+      add_test(NAME python_module COMMAND ${DENSUS_PYTHON} -m unittest discover
+                                          -s ${CMAKE_CURRENT_SOURCE_DIR}/tools/python/tests/module)
+      set_tests_properties(python_module PROPERTIES TIMEOUT 300
+                           ENVIRONMENT "DENSUS_PYTHON=${CMAKE_CURRENT_BINARY_DIR}/python;DENSUS=$<TARGET_FILE:densus>")
+    endif()
+    # tools/reproduce: the rerun rules with a stand-in binary, and the quick paper workflow's plan (-n).
+    add_test(NAME reproduce_workflow
+             COMMAND ${DENSUS_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/tests/reproduce
+                     -t ${CMAKE_CURRENT_SOURCE_DIR}/tests/reproduce)
+    add_test(NAME reproduce_plan
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/reproduce/run --quick --out ${CMAKE_CURRENT_BINARY_DIR}/reproduce-plan
+                     -n --quiet)
+    set_tests_properties(reproduce_workflow PROPERTIES TIMEOUT 300)
+    set_tests_properties(reproduce_plan PROPERTIES TIMEOUT 120 ENVIRONMENT DENSUS=$<TARGET_FILE:densus>)
+    # tools/sweep with the real binary: a two-point sweep (N = 150), its sweep.csv and its plot read back.
+    add_test(NAME sweep_plot COMMAND ${DENSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/sweep/test_sweep_plot.py)
+    set_tests_properties(sweep_plot PROPERTIES TIMEOUT 300 ENVIRONMENT "DENSUS=$<TARGET_FILE:densus>;MPLBACKEND=Agg")
+    # run.xdmf read back by the reference XDMF 3 library (Debian libxdmf-dev, serial build).
+    find_path(XDMF_INCLUDE Xdmf.hpp)
+    # The serial build of the library (Debian installs it beside an MPI one, in <libdir>/xdmf/serial).
+    find_library(XDMF_LIB Xdmf PATH_SUFFIXES xdmf/serial)
+    find_library(XDMF_CORE_LIB XdmfCore PATH_SUFFIXES xdmf/serial)
+    find_package(LibXml2 QUIET)
+    if(XDMF_INCLUDE AND XDMF_LIB AND XDMF_CORE_LIB AND LibXml2_FOUND)
+      add_executable(xdmf_dump tests/xdmf/xdmf_dump.cpp)
+      target_include_directories(xdmf_dump PRIVATE ${XDMF_INCLUDE} ${HDF5_INCLUDE_DIRS} ${LIBXML2_INCLUDE_DIRS})
+      target_link_libraries(xdmf_dump PRIVATE ${XDMF_LIB} ${XDMF_CORE_LIB})
+      add_test(NAME xdmf_roundtrip
+               COMMAND ${DENSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/xdmf/test_xdmf.py $<TARGET_FILE:densus>
+                       $<TARGET_FILE:densus-xdmf> $<TARGET_FILE:xdmf_dump> ${CMAKE_CURRENT_SOURCE_DIR})
+      set_tests_properties(xdmf_roundtrip PROPERTIES TIMEOUT 120)
+    else()
+      message(WARNING "libxdmf-dev not found: the xdmf_roundtrip test is not built (tools/setup installs it)")
+    endif()
+    # run.xdmf opened by ParaView's XDMF 2 and XDMF 3 readers (pvpython; Debian paraview, python3-paraview). The test
+    # fails when pvpython is missing: tools/setup installs it.
+    add_test(NAME xdmf_paraview
+             COMMAND ${DENSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/xdmf/test_paraview.py $<TARGET_FILE:densus>
+                     ${CMAKE_CURRENT_SOURCE_DIR})
+    set_tests_properties(xdmf_paraview PROPERTIES TIMEOUT 300)
+    # tools/view: the offscreen picture of a small run (pvpython under xvfb-run), checked by its colours.
+    add_test(NAME view_png
+             COMMAND ${DENSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/xdmf/test_view.py $<TARGET_FILE:densus>
+                     ${CMAKE_CURRENT_SOURCE_DIR})
+    set_tests_properties(view_png PROPERTIES TIMEOUT 300)
   endif()
-  # tools/reproduce: the rerun rules with a stand-in binary, and the quick paper workflow's plan (-n).
-  add_test(NAME reproduce_workflow
-           COMMAND /usr/bin/python3 -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/tests/reproduce
-                   -t ${CMAKE_CURRENT_SOURCE_DIR}/tests/reproduce)
-  add_test(NAME reproduce_plan
-           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/reproduce/run --quick --out ${CMAKE_CURRENT_BINARY_DIR}/reproduce-plan
-                   -n --quiet)
-  set_tests_properties(reproduce_workflow PROPERTIES TIMEOUT 300)
-  set_tests_properties(reproduce_plan PROPERTIES TIMEOUT 120 ENVIRONMENT DENSUS=$<TARGET_FILE:densus>)
-  # tools/sweep with the real binary: a two-point sweep (N = 150), its sweep.csv and its plot read back.
-  add_test(NAME sweep_plot COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/sweep/test_sweep_plot.py)
-  set_tests_properties(sweep_plot PROPERTIES TIMEOUT 300 ENVIRONMENT "DENSUS=$<TARGET_FILE:densus>;MPLBACKEND=Agg")
-  # run.xdmf read back by the reference XDMF 3 library (Debian libxdmf-dev, serial build).
-  find_path(XDMF_INCLUDE Xdmf.hpp)
-  find_library(XDMF_LIB Xdmf PATHS /usr/lib/x86_64-linux-gnu/xdmf/serial NO_DEFAULT_PATH)
-  find_library(XDMF_CORE_LIB XdmfCore PATHS /usr/lib/x86_64-linux-gnu/xdmf/serial NO_DEFAULT_PATH)
-  find_package(LibXml2 QUIET)
-  if(XDMF_INCLUDE AND XDMF_LIB AND XDMF_CORE_LIB AND LibXml2_FOUND)
-    add_executable(xdmf_dump tests/xdmf/xdmf_dump.cpp)
-    target_include_directories(xdmf_dump PRIVATE ${XDMF_INCLUDE} ${HDF5_INCLUDE_DIRS} ${LIBXML2_INCLUDE_DIRS})
-    target_link_libraries(xdmf_dump PRIVATE ${XDMF_LIB} ${XDMF_CORE_LIB})
-    add_test(NAME xdmf_roundtrip
-             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/xdmf/test_xdmf.py $<TARGET_FILE:densus>
-                     $<TARGET_FILE:densus-xdmf> $<TARGET_FILE:xdmf_dump> ${CMAKE_CURRENT_SOURCE_DIR})
-    set_tests_properties(xdmf_roundtrip PROPERTIES TIMEOUT 120)
-  else()
-    message(WARNING "libxdmf-dev not found: the xdmf_roundtrip test is not built (tools/setup installs it)")
-  endif()
-  # run.xdmf opened by ParaView's XDMF 2 and XDMF 3 readers (pvpython; Debian paraview, python3-paraview). The test
-  # fails when pvpython is missing: tools/setup installs it.
-  add_test(NAME xdmf_paraview
-           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/xdmf/test_paraview.py $<TARGET_FILE:densus>
-                   ${CMAKE_CURRENT_SOURCE_DIR})
-  set_tests_properties(xdmf_paraview PROPERTIES TIMEOUT 300)
-  # tools/view: the offscreen picture of a small run (pvpython under xvfb-run), checked by its colours.
-  add_test(NAME view_png
-           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tests/xdmf/test_view.py $<TARGET_FILE:densus>
-                   ${CMAKE_CURRENT_SOURCE_DIR})
-  set_tests_properties(view_png PROPERTIES TIMEOUT 300)
 endif()
 
 if(DENSUS_BENCH)
-  find_package(benchmark REQUIRED)
+  # The permeability tool and the solve benchmark need no Google Benchmark; the step, kernel and run benchmarks
+  # are built when it is found (Debian libbenchmark-dev, which tools/setup installs).
+  find_package(benchmark QUIET)
+  add_executable(densus_permeability bench/pfv_permeability.cpp)
+  target_link_libraries(densus_permeability PRIVATE densus_core densus_flow)
+endif()
+if(DENSUS_BENCH AND NOT benchmark_FOUND)
+  message(WARNING "Google Benchmark not found: densus_bench, densus_bench_flow and densus_bench_solve are not built")
+elseif(DENSUS_BENCH)
   add_executable(densus_bench bench/bench_step.cpp bench/bench_kernels.cpp bench/bench_run.cpp)
   target_link_libraries(densus_bench PRIVATE densus_core benchmark::benchmark)
   target_compile_definitions(densus_bench PRIVATE DENSUS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   add_executable(densus_bench_flow bench/bench_triangulation.cpp)
   target_link_libraries(densus_bench_flow PRIVATE densus_flow benchmark::benchmark)
-  add_executable(densus_permeability bench/pfv_permeability.cpp)
-  target_link_libraries(densus_permeability PRIVATE densus_core densus_flow)
   add_executable(densus_bench_solve bench/bench_pressure_solve.cpp)
   target_include_directories(densus_bench_solve PRIVATE ${CHOLMOD_INCLUDE_DIR})
   target_link_libraries(densus_bench_solve PRIVATE densus_flow Eigen3::Eigen ${CHOLMOD_LIBRARY})

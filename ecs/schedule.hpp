@@ -43,7 +43,7 @@ struct System {
 
 // Every system, in pipeline order (ecs/systems/registry.cpp).
 std::span<const System* const> registered_systems();
-// "pairs.<name>" for the fields of ecs/pair_fields.hpp with flag `which` (lub_only ones when lubricated).
+// "pairs.<name>" for the fields of ecs/components/pair_fields.hpp with flag `which` (lub_only ones when lubricated).
 std::vector<Access> pair_field_accesses(bool PairFieldInfo::*which);
 // Components that hold state from one step to the next: a read of them needs no earlier writer.
 const std::vector<std::string>& state_components();

@@ -1,5 +1,6 @@
 #include "ecs/settings.hpp"
 
+#include "ecs/io/scene.hpp"
 #include "kernels/guards.hpp"
 
 #include <cmath>

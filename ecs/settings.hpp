@@ -4,12 +4,13 @@
 #include <string>
 #include <vector>
 
-#include "ecs/io/scene.hpp"
-#include "flow/pore_network.hpp"
-#include "kernels/contact.hpp"
-#include "kernels/lubrication.hpp"
+#include "flow/flow_params.hpp"
+#include "kernels/contact_params.hpp"
+#include "kernels/lubrication_params.hpp"
 
 namespace densus {
+
+struct Scene;  // ecs/io/scene.hpp
 
 // Typed settings derived from a scene (what `densus check` prints).
 struct Settings {
@@ -32,7 +33,7 @@ struct Settings {
   // between the plate planes at the end of the step (kernels/plates.hpp hold_shear_rate), so the rate run is
   // the nominal one; false ("velocity", the paper's protocol): V = gammadot H_0 fixed at the start of the shear.
   bool hold_rate = false;
-  // shear.boundary = "lees_edwards": no plates, periodic in y with sheared images (ecs/world.hpp Box), L_y
+  // shear.boundary = "lees_edwards": no plates, periodic in y with sheared images (ecs/components/box.hpp), L_y
   // servoed on sigma_yy (ecs/systems/lees_edwards.cpp) at the rate le_servo_rate * gammadot per unit error.
   bool lees_edwards = false;
   double le_servo_rate = 1;

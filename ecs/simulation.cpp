@@ -283,7 +283,7 @@ void Simulation::run() {
       sched_ = Schedule::build(set_);
     }
     for (const auto& wmsg : set_.warnings) progress.say("warning: " + wmsg);
-    auto say_run_warnings = [&] {  // the guards' run-time warnings, each once (ecs/run_warnings.hpp)
+    auto say_run_warnings = [&] {  // the guards' run-time warnings, each once (ecs/components/run_warnings.hpp)
       for (RunHealth& h = w_.health; h.said < h.warnings.size(); ++h.said)
         progress.say("warning: " + h.warnings[h.said].message);
     };

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "ecs/particle_order.hpp"
+#include "ecs/io/scene.hpp"
 #include "kernels/guards.hpp"
 #include "kernels/lubrication_implicit.hpp"
 

@@ -14,8 +14,8 @@
 #include "ecs/components/particles.hpp"
 #include "ecs/components/plates.hpp"
 #include "ecs/components/vec3.hpp"
-#include "ecs/pair_rows.hpp"
-#include "ecs/run_warnings.hpp"
+#include "ecs/components/pair_rows.hpp"
+#include "ecs/components/run_warnings.hpp"
 #include "kernels/lubrication_work.hpp"
 
 namespace densus {

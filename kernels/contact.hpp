@@ -10,17 +10,10 @@
 #include <span>
 
 #include "ecs/components/box.hpp"
+#include "kernels/contact_params.hpp"
 #include "ecs/components/pairs.hpp"
 
 namespace densus {
-
-struct ContactParams {
-  double kn_over_r = 5e5;
-  double ks_ratio = 0.5;
-  double tan_phi = 0.5773502691896257;
-  double roughness = 0.035;
-  double dt = 1e-4;
-};
 
 struct ContactPairSpans {
   std::span<const uint32_t> i, j;

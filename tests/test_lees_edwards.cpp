@@ -1,4 +1,4 @@
-// Lees-Edwards boundaries (shear.boundary = "lees_edwards", ecs/world.hpp Box): the sheared minimum image
+// Lees-Edwards boundaries (shear.boundary = "lees_edwards", ecs/components/box.hpp): the sheared minimum image
 // against a brute-force search over the images; the cell list against an independent O(N^2) search over the
 // images at several offsets; a pair across the y faces against the same pair in the bulk (the velocity jump
 // of the image, contact and lubrication, explicit and implicit); a uniform shear flow of free spheres

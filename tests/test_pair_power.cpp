@@ -1,4 +1,4 @@
-// The lub_power pair field (added through ecs/pair_fields.hpp alone): exported in /pairs, equal to the
+// The lub_power pair field (added through ecs/components/pair_fields.hpp alone): exported in /pairs, equal to the
 // power of the lubrication forces and torques, and never positive for a purely viscous film.
 #include <gtest/gtest.h>
 

@@ -247,7 +247,7 @@ void RunFile::write_state(const World& w) {
   h5::attr(r.id(), "ref_strain", w.ref_strain);
   const std::vector<double> energy = w.energy.save();  // the energy budget's sums (ecs/systems/energy.cpp)
   h5::write(r.id(), "energy", {energy.size()}, energy.data());
-  q.for_each_field([&](const PairFieldInfo& f, const auto& v) {  // the `restart` fields of ecs/pair_fields.hpp
+  q.for_each_field([&](const PairFieldInfo& f, const auto& v) {  // the `restart` fields of ecs/components/pair_fields.hpp
     if (f.restart && (!f.lub_only || q.lubricated)) write_field(r.id(), std::string("pair_") + f.name, v, f.width);
   });
   if (!w.fluid.build_pos.empty()) {  // the inputs of the pore network: a restart rebuilds the same one
@@ -325,7 +325,7 @@ void RunFile::pairs_frame(const World& w) {
   h5::attr(g.id(), "box_edges", std::vector<double>{w.box.Lx, w.plates[1].y - w.plates[0].y, w.box.Lz});
   h5::attr(g.id(), "force_time", rows.force_time);
   h5::attr(g.id(), "plate_y", std::vector<double>{rows.plate_y[0], rows.plate_y[1]});
-  // The fields declared `exported` in ecs/pair_fields.hpp: the table's values on the sphere-sphere
+  // The fields declared `exported` in ecs/components/pair_fields.hpp: the table's values on the sphere-sphere
   // rows (zeros where the scene does not compute them), then the plate rows. The table still holds
   // this step's values: only the particles, the plates and the clock changed since pair_rows.
   q.for_each_field([&](const PairFieldInfo& f, const auto& v) {

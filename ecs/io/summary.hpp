@@ -42,7 +42,7 @@ struct SummaryInput {
   std::map<std::string, long> calls = {};  // per system (the LAMMPS-style breakdown with timings)
   StopInfo stop = {};
   double cpu_seconds = 0;  // process CPU time of the shear loop
-  const RunHealth* health = nullptr;  // run-time warnings and the largest overlap (ecs/run_warnings.hpp)
+  const RunHealth* health = nullptr;  // run-time warnings and the largest overlap (ecs/components/run_warnings.hpp)
   const RestartPlan* restart = nullptr;  // a continued run: where from and what changed (ecs/io/restart_plan.hpp)
 };
 

@@ -249,7 +249,7 @@ class PySimulation {
     return d;
   }
 
-  // Pair components (i, j and every field of ecs/pair_fields.hpp): views of the moment they are read.
+  // Pair components (i, j and every field of ecs/components/pair_fields.hpp): views of the moment they are read.
   py::dict pairs(const py::object& self) {
     Pairs& q = world().pairs;
     py::dict d;
@@ -461,7 +461,7 @@ the summary; the simulation has ended then.)doc")
           "follow every later step.")
       .def_property_readonly(
           "pairs", [](py::object self) { return self.cast<PySimulation&>().pairs(self); },
-          "Read-only views of the pair table (i, j and every field of ecs/pair_fields.hpp, one row per pair, "
+          "Read-only views of the pair table (i, j and every field of ecs/components/pair_fields.hpp, one row per pair, "
           "i < j as particle rows): the pairs of the moment they are read (the list changes with the "
           "neighbours; read it again after stepping).")
       .def_property_readonly("observables", &PySimulation::observables,
