@@ -124,6 +124,7 @@ add_library(densus_io STATIC
   ecs/io/snapshot.cpp
   ecs/io/restart.cpp
   ecs/io/restart_plan.cpp
+  ecs/io/restart_state.cpp
   ecs/io/summary.cpp
   ecs/io/xdmf.cpp
   ecs/settings.cpp
@@ -225,6 +226,7 @@ if(DENSUS_TESTS)
     tests/test_scene_bad.cpp
     tests/test_guards.cpp
     tests/test_restart_cli.cpp
+    tests/test_restart_state.cpp
     tests/test_run_cli.cpp
     tests/test_pfv_coupling.cpp
     tests/test_steady_state.cpp

@@ -108,7 +108,7 @@ void record_observables(Context& c) {
       {"sigma_yy_lub_shear", sls.m[1][1]},
       {"max_dt_D", max_dtD},
       {"mean_dt_D", mean_dtD},
-      {"lub_iterations", set.lubrication ? w.lub_work.mean_iterations_since_last() : 0.0},
+      {"lub_iterations", set.lubrication ? c.work.lub.mean_iterations_since_last() : 0.0},
       {"kinetic_energy", kinetic_energy(w.p)},
       {"coordination", 2.0 * double(contacts) / double(w.p.size())},  // mean contacts per sphere
       {"contacts", double(contacts)},

@@ -1,5 +1,7 @@
 #include "ecs/schedule.hpp"
 
+#include "ecs/io/restart_state.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -8,26 +10,9 @@
 namespace densus {
 
 const std::vector<std::string>& state_components() {
-  static const std::vector<std::string> names = [] {
-    std::vector<std::string> n = {"box",
-                                  "plates",
-                                  "clock",
-                                  "particles.pos",
-                                  "particles.vel",
-                                  "particles.omega",
-                                  "particles.radius",
-                                  "particles.mass",
-                                  "particles.inertia",
-                                  "particles.id",
-                                  "particles.body",
-                                  "particles.force",   // last step's totals (the implicit lubrication's warm start)
-                                  "particles.torque",
-                                  "walls.spring",
-                                  "energy",  // the budget's sums and last step's terms (ecs/systems/energy.cpp)
-                                  "pairs.list",
-                                  "pairs.index"};
-    for (const PairFieldInfo& f : pair_fields())
-      if (f.restart) n.push_back(std::string("pairs.") + f.name);
+  static const std::vector<std::string> names = [] {  // the components of the restart table
+    std::vector<std::string> n;
+    for (const StateComponent& c : restart_state()) n.emplace_back(c.component);
     return n;
   }();
   return names;

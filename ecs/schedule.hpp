@@ -10,16 +10,19 @@
 #include <vector>
 
 #include "ecs/settings.hpp"
+#include "ecs/workspace.hpp"
 #include "ecs/world.hpp"
 
 namespace densus {
 
 class RunFile;
 
-// What a system runs on: the world, the settings and the run file (null outside a run).
+// What a system runs on: the world (the state and the step's components), the settings, the systems' scratch
+// (ecs/workspace.hpp) and the run file (null outside a run).
 struct Context {
   World& world;
   const Settings& settings;
+  Workspace& work;
   RunFile* out = nullptr;
 };
 
@@ -45,7 +48,8 @@ struct System {
 std::span<const System* const> registered_systems();
 // "pairs.<name>" for the fields of ecs/components/pair_fields.hpp with flag `which` (lub_only ones when lubricated).
 std::vector<Access> pair_field_accesses(bool PairFieldInfo::*which);
-// Components that hold state from one step to the next: a read of them needs no earlier writer.
+// Components that hold state from one step to the next (the restart table, ecs/io/restart_state.hpp): a read of
+// them needs no earlier writer.
 const std::vector<std::string>& state_components();
 
 struct ScheduleError : std::runtime_error {

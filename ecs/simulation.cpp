@@ -103,7 +103,7 @@ void Simulation::setup_particles() {
 }
 
 void Simulation::step() {
-  Context c{w_, set_, out_.get()};
+  Context c{w_, set_, work_, out_.get()};
   sched_.run_once(c);
 }
 
@@ -319,7 +319,7 @@ void Simulation::run() {
       state_cost = std::chrono::duration<double>(last_state - now).count();
     };
 
-    Context ctx{w_, set_, out_.get()};
+    Context ctx{w_, set_, work_, out_.get()};
     if (w_.phase == Phase::prepare) {
       if (set_.prepare) {
         progress.say("preparing: confining " + std::to_string(w_.p.size()) + " spheres under " +

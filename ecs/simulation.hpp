@@ -81,6 +81,7 @@ class Simulation {
   RunOptions opt_;
   Settings set_;
   World w_;
+  Workspace work_;  // the systems' scratch (not state)
   Schedule sched_;
   std::unique_ptr<class RunFile> out_;
   int64_t shear_steps_ = 0;

@@ -20,7 +20,7 @@ void Simulation::prepare_shear() {
   w_.neighbour_builds = 0;
   begin_shear();
   sched_.reset_timers();
-  Context ctx{w_, set_, nullptr};
+  Context ctx{w_, set_, work_, nullptr};
   record_observables(ctx);
 }
 

@@ -16,7 +16,6 @@
 #include "ecs/components/vec3.hpp"
 #include "ecs/components/pair_rows.hpp"
 #include "ecs/components/run_warnings.hpp"
-#include "kernels/lubrication_work.hpp"
 
 namespace densus {
 
@@ -77,7 +76,6 @@ struct EnergyBudget {
   double energy0 = 0;         // kinetic + elastic energy at the first shear step
   double kinetic_mean = 0;    // the last step's kinetic energy, mean of its two half steps
   double work_plates = 0, dissipation_slip = 0, dissipation_lub = 0;
-  std::vector<double> scratch;  // per-pair film power (no allocation in the step once sized)
   // The scalars as one array (the /restart state) and back.
   std::vector<double> save() const;
   void load(std::span<const double> v);
@@ -96,7 +94,6 @@ struct World {
   int64_t ref_step = 0;       // step of the last neighbour build
   double ref_strain = 0;      // strain at the last neighbour build
   std::vector<double> lub_D;  // per particle: largest viscous rate (lubrication)
-  LubSolverWork lub_work;     // implicit lubrication: solver scratch and iteration counts
   Phase phase = Phase::prepare;
   int64_t step = 0;  // steps in the current phase
   int64_t prepare_steps = 0;

@@ -61,7 +61,8 @@ TEST(Schedule, RunTimesEverySystem) {
   const System* one[] = {&counter};
   Schedule sched = Schedule::build(s, one);
   World w;
-  Context c{w, s};
+  Workspace work;
+  Context c{w, s, work};
   for (int k = 0; k < 5; ++k) sched.run_once(c);
   EXPECT_EQ(runs, 5);
   EXPECT_EQ(sched.systems()[0].calls, 5);

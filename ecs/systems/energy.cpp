@@ -32,9 +32,9 @@ namespace densus {
 namespace {
 
 // Sum over the pairs of the lubrication power at the given velocities.
-double film_power(World& w, std::span<const Vec3> vel, std::span<const Vec3> omega) {
-  const Pairs& q = w.pairs;
-  auto& s = w.energy.scratch;
+double film_power(Context& c, std::span<const Vec3> vel, std::span<const Vec3> omega) {
+  const Pairs& q = c.world.pairs;
+  auto& s = c.work.pair_power;
   if (s.size() != q.size()) s.resize(q.size());
   lubrication_power(q.i, q.j, vel, omega, q.f_lub_normal, q.f_lub_shear, q.t_lub_i, q.t_lub_j, s);
   return ordered_sum(s);
@@ -95,7 +95,7 @@ extern const System energy_pre{
     lubricated_plate_cell,
     [](Context& c) {
       World& w = c.world;
-      if (w.phase == Phase::shear) w.energy.lub_power_pre = film_power(w, w.p.vel, w.p.omega);
+      if (w.phase == Phase::shear) w.energy.lub_power_pre = film_power(c, w.p.vel, w.p.omega);
     },
 };
 
@@ -134,7 +134,7 @@ extern const System energy{
       const double K = kinetic_energy(p.vel, p.omega, p.mass, p.inertia, p.body);
       const Vec3 F[2] = {plate_force_from_spheres(c, 0), plate_force_from_spheres(c, 1)};
       double film = 0;  // this step's film power at (v- + v+)/2 (the power is linear in the velocities)
-      if (s.lubrication) film = 0.5 * (e.lub_power_pre + film_power(w, p.vel, p.omega));
+      if (s.lubrication) film = 0.5 * (e.lub_power_pre + film_power(c, p.vel, p.omega));
       const double kin = 0.5 * (e.kinetic_prev + K);
       if (e.stage == 1) {
         e.work_plates = e.dissipation_slip = e.dissipation_lub = 0;

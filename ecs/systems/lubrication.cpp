@@ -35,7 +35,7 @@ extern const System lubrication{
                             w.p.radius, w.p.mass,  w.p.inertia, w.p.body,
                             w.index,    {q.f_contact, q.t_contact_i, q.t_contact_j}, w.walls};
       try {
-        lubrication_step(lp, in, spans, w.lub_D, w.lub_work);
+        lubrication_step(lp, in, spans, w.lub_D, c.work.lub);
       } catch (const std::runtime_error& e) {
         throw RunError("shear step " + std::to_string(w.step) + ": " + e.what());
       }
@@ -47,9 +47,9 @@ extern const System lubrication{
       {
         // The velocities the forces used: the theta-point u- + theta Delta of the implicit solve (there the
         // drag's power is -u' R u <= 0 exactly), the step's velocities with the explicit scheme.
-        const bool mid = lp.implicit && w.lub_work.z_v.size() == w.p.size();
-        lubrication_power(q.i, q.j, mid ? std::span<const Vec3>(w.lub_work.z_v) : std::span<const Vec3>(w.p.vel),
-                          mid ? std::span<const Vec3>(w.lub_work.z_w) : std::span<const Vec3>(w.p.omega),
+        const bool mid = lp.implicit && c.work.lub.z_v.size() == w.p.size();
+        lubrication_power(q.i, q.j, mid ? std::span<const Vec3>(c.work.lub.z_v) : std::span<const Vec3>(w.p.vel),
+                          mid ? std::span<const Vec3>(c.work.lub.z_w) : std::span<const Vec3>(w.p.omega),
                           q.f_lub_normal, q.f_lub_shear, q.t_lub_i, q.t_lub_j, q.lub_power,
                           lp.viscoelastic ? std::span<const double>(q.lub_coef) : std::span<const double>(),
                           spans.image_vx);
