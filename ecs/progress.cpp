@@ -15,14 +15,17 @@ void Progress::say(const std::string& m) const {
 }
 
 void Progress::prepare_tick(const World& w) {
-  if (!tty_ || std::chrono::duration<double>(clock::now() - last_).count() <= 1) return;
+  // as shear_tick: in place every second on a terminal, a line every 10 s otherwise (a log file)
+  if (!set_.progress || quiet_ || std::chrono::duration<double>(clock::now() - last_).count() <= (tty_ ? 1 : 10))
+    return;
   last_ = clock::now();
-  std::fprintf(stderr, "\rprepare step %ld  T_y %.1f Pa  H %.4f m   ", long(w.step),
-               w.plates[1].force.y / (w.box.Lx * w.box.Lz), w.plates[1].y - w.plates[0].y);
+  const std::string of = prepare_expected_ > 0 ? " of about " + std::to_string(prepare_expected_) : "";
+  std::fprintf(stderr, "%sprepare step %ld%s  T_y %.1f Pa  H %.4f m%s", tty_ ? "\r" : "", long(w.step), of.c_str(),
+               w.plates[1].force.y / (w.box.Lx * w.box.Lz), w.plates[1].y - w.plates[0].y, tty_ ? "   " : "\n");
 }
 
 void Progress::prepare_done(const World& w) {
-  if (tty_) std::fprintf(stderr, "\n");
+  if (tty_ && set_.progress) std::fprintf(stderr, "\n");
   say("prepared in " + std::to_string(w.step) + " steps");
 }
 
@@ -51,6 +54,45 @@ void Progress::shear_tick(const World& w) {
 
 void Progress::shear_done() {
   if (tty_ && set_.progress) std::fprintf(stderr, "\n");
+}
+
+}  // namespace densus
+
+namespace densus {
+
+Ticker::Ticker(std::string what, bool quiet)
+    : what_(std::move(what)), quiet_(quiet), tty_(isatty(STDERR_FILENO) && !quiet), t0_(clock::now()) {
+  if (!quiet_) thread_ = std::thread([this] { loop(); });
+}
+
+void Ticker::stage(const std::string& part) {
+  const std::lock_guard<std::mutex> lock(m_);
+  part_ = part;
+}
+
+void Ticker::loop() {
+  std::unique_lock<std::mutex> lock(m_);
+  auto last = t0_;
+  while (!cv_.wait_for(lock, std::chrono::seconds(1), [this] { return stop_; })) {
+    const auto now = clock::now();
+    if (std::chrono::duration<double>(now - last).count() < (tty_ ? 1 : 10) - 0.05) continue;
+    last = now;
+    said_ = true;
+    std::fprintf(stderr, "%s%s: %s, %.0f s%s", tty_ ? "\r" : "", what_.c_str(), part_.c_str(),
+                 std::chrono::duration<double>(now - t0_).count(), tty_ ? "          " : "\n");
+  }
+}
+
+Ticker::~Ticker() {
+  if (quiet_) return;
+  {
+    const std::lock_guard<std::mutex> lock(m_);
+    stop_ = true;
+  }
+  cv_.notify_one();
+  thread_.join();
+  const double t = std::chrono::duration<double>(clock::now() - t0_).count();
+  if (said_ || t > 1) std::fprintf(stderr, "%s%s: done in %.1f s\n", tty_ && said_ ? "\n" : "", what_.c_str(), t);
 }
 
 }  // namespace densus

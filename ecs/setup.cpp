@@ -15,24 +15,88 @@
 
 namespace densus {
 
-void setup_particles(const Scene& s, Settings& set, World& w) {
+namespace {
+// The box of a generated packing of solid volume vs: L_x from box.solid_fraction and box.aspect, L_z = L_x and
+// the initial gap from particles.initial_solid_fraction, each unless the scene gives it.
+void size_generated_box(const Scene& s, double vs, double& Lx, double& Lz, double& H) {
+  if (Lx == 0) Lx = std::cbrt(vs / (s.real("box.solid_fraction") * s.real("box.aspect")));
+  if (Lz == 0) Lz = Lx;
+  if (H == 0) H = vs / (s.real("particles.initial_solid_fraction") * Lx * Lz);
+}
+}  // namespace
+
+RadiusDraws draw_radii(uint64_t seed, std::size_t n, double rmin, double rmax) {
+  RadiusDraws d;
+  d.n = n;
+  SplitMix64 rng(seed * 2 + 1);  // random_radii's stream
+  for (std::size_t k = 0; k < n; ++k) {
+    const double r = rmin + (rmax - rmin) * rng.uniform();
+    if (k == 0 || r < d.r_min) d.r_min = r, d.id_min = int64_t(k);
+    if (k == 0 || r > d.r_max) d.r_max = r, d.id_max = int64_t(k);
+    d.r_sum += r;
+    d.solid_volume += 4.0 / 3.0 * M_PI * r * r * r;
+  }
+  return d;
+}
+
+RadiusDraws setup_without_packing(const Scene& s, Settings& set, World& w) {
+  const RadiusDraws d = draw_radii(uint64_t(s.integer("particles.seed")), set.particles,
+                                   s.real("particles.radius_min"), s.real("particles.radius_max"));
+  double Lx = s.real("box.length_x"), Lz = s.real("box.length_z"), H = s.real("box.height");
+  size_generated_box(s, d.solid_volume, Lx, Lz, H);
+  w = World{};
+  w.box = {Lx, Lz};
+  if (set.lees_edwards) w.box.Ly = H;
+  w.plates[0] = Plate{0, {}, 0, {}};
+  w.plates[1] = Plate{H, {}, 0, {}};
+  // The stand-in: the smallest and the largest sphere, then k spheres of the radius c that gives it the draw's
+  // mean, (k + 2) mean = r_min + r_max + k c. k = 1 for any realistic draw; a skewed one needs more spheres for c
+  // to lie within the range (k = n - 2 at most: c is then the mean of the other spheres).
+  Particles stand_in;
+  stand_in.add({}, d.r_min, set.density, d.id_min);
+  if (d.n > 1) stand_in.add({}, d.r_max, set.density, d.id_max);
+  if (d.n > 2) {
+    const double mean = d.r_sum / double(d.n);
+    auto radius_c = [&](std::size_t k) { return (double(k + 2) * mean - d.r_min - d.r_max) / double(k); };
+    std::size_t k = 1;
+    while (k < d.n - 2 && !(radius_c(k) >= d.r_min && radius_c(k) <= d.r_max)) k = std::min(d.n - 2, 2 * k);
+    const double c = std::clamp(radius_c(k), d.r_min, d.r_max);
+    for (std::size_t q = 0; q < k; ++q) stand_in.add({}, c, set.density, int64_t(d.n + q));  // ids no sphere has
+  }
+  derive_from_particles(s, stand_in, set);
+  set.particles = d.n;
+  w.dt = w.phase == Phase::prepare && set.prepare ? set.dt_prepare : set.dt;
+  return d;
+}
+
+void setup_particles(const Scene& s, Settings& set, World& w,
+                     const std::function<void(const std::string&)>& stage) {
+  auto say = [&](const std::string& what) {
+    if (stage) stage(what);
+  };
   Particles& p = w.p;
   p = Particles{};
   const double rho = set.density;
   double Lx = s.real("box.length_x"), Lz = s.real("box.length_z"), H = s.real("box.height");
   if (set.generated) {
     const std::size_t n = set.particles;
+    say("drawing " + std::to_string(n) + " radii");
     const auto radii = random_radii(uint64_t(s.integer("particles.seed")), n, s.real("particles.radius_min"),
                                     s.real("particles.radius_max"));
-    const double vs = solid_volume(radii);
-    if (Lx == 0) Lx = std::cbrt(vs / (s.real("box.solid_fraction") * s.real("box.aspect")));
-    if (Lz == 0) Lz = Lx;
-    if (H == 0) H = vs / (s.real("particles.initial_solid_fraction") * Lx * Lz);
+    size_generated_box(s, solid_volume(radii), Lx, Lz, H);
     w.box = {Lx, Lz};
+    say("placing " + std::to_string(n) + " spheres (random loose packing)");
     const auto pos = random_loose_packing(uint64_t(s.integer("particles.seed")), radii, w.box, 0, H);
+    say("building the particle components");
+    // Reserved: grown by p.add alone, the vectors would hold up to twice their size (10^7 spheres: 1.5 GB more).
+    for (auto* v : {&p.pos, &p.vel, &p.omega, &p.force, &p.torque}) v->reserve(n);
+    for (auto* v : {&p.radius, &p.mass, &p.inertia}) v->reserve(n);
+    p.id.reserve(n);
+    p.body.reserve(n);
     for (std::size_t k = 0; k < n; ++k) p.add(pos[k], radii[k], rho, int64_t(k));
     if (set.lees_edwards) w.box.Ly = H;  // the loose packing keeps clear of y = 0 and H: no overlap across
   } else {
+    say("reading the explicit particles");
     const ExplicitParticles ex = explicit_particles(s);
     if (ex.has_box) {
       if (Lx == 0) Lx = ex.edges[0];
@@ -60,6 +124,7 @@ void setup_particles(const Scene& s, Settings& set, World& w) {
   }
   w.plates[0] = Plate{0, {}, 0, {}};
   w.plates[1] = Plate{H, {}, 0, {}};
+  say("sizing the plate contacts and the time step");
   w.walls.resize(p.size());
   w.ref_pos.clear();
   derive_from_particles(s, p, set);

@@ -22,9 +22,11 @@
 #include "ecs/io/xdmf.hpp"
 #include "ecs/observe.hpp"
 #include "ecs/progress.hpp"
+#include "ecs/run_estimate.hpp"
 #include "ecs/setup.hpp"
 #include "ecs/thread_trial.hpp"
 #include "ecs/time_step.hpp"
+#include "kernels/stress.hpp"
 
 namespace densus {
 namespace {
@@ -97,8 +99,8 @@ Simulation::Simulation(Scene scene, RunOptions opt) : scene_(std::move(scene)), 
 
 Simulation::~Simulation() = default;
 
-void Simulation::setup_particles() {
-  densus::setup_particles(scene_, set_, w_);
+void Simulation::setup_particles(const std::function<void(const std::string&)>& stage) {
+  densus::setup_particles(scene_, set_, w_, stage);
   sched_ = Schedule::build(set_);
 }
 
@@ -278,7 +280,8 @@ void Simulation::run() {
       w_.obs.values = restart.observables;
       apply_restart_changes(progress);
     } else if (w_.p.size() == 0) {
-      setup_particles();
+      Ticker ticker("setting up", opt_.quiet || !set_.progress);  // a large packing takes minutes to place
+      setup_particles([&](const std::string& part) { ticker.stage(part); });
     } else if (sched_.systems().empty()) {
       sched_ = Schedule::build(set_);
     }
@@ -322,6 +325,9 @@ void Simulation::run() {
     Context ctx{w_, set_, out_.get()};
     if (w_.phase == Phase::prepare) {
       if (set_.prepare) {
+        progress.expect_prepare_steps(
+            preparation_steps(set_, solid_volume(w_.p.radius), w_.box.Lx, w_.box.Lz, w_.plates[1].y - w_.plates[0].y,
+                              scene_.real("box.solid_fraction")));
         progress.say("preparing: confining " + std::to_string(w_.p.size()) + " spheres under " +
                      std::to_string(set_.normal_stress) + " Pa");
         densus::confine(

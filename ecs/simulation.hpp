@@ -3,6 +3,7 @@
 // (ecs/settings.hpp), time step (ecs/time_step.hpp), set-up (ecs/setup.hpp), rebuild policy
 // (ecs/neighbour_rebuild.hpp), systems (ecs/systems/), progress (ecs/progress.hpp), I/O (ecs/io/).
 #pragma once
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -44,7 +45,8 @@ class Simulation {
   // Runs the whole scene; throws RunError, SceneError or ScheduleError. Writes outputs even on failure.
   void run();
   // Single pieces, for tests and benchmarks.
-  void setup_particles();  // generate or load, size the box, derive dt and build the schedule
+  // generate or load, size the box, derive dt and build the schedule; `stage` (may be empty) hears what it does
+  void setup_particles(const std::function<void(const std::string&)>& stage = {});
   void step();             // one time step of the current phase (the schedule once)
   int64_t confine();       // steps until prepared, capped by prepare.max_steps (RunError beyond)
   void begin_shear();      // glue layers, start plates

@@ -11,7 +11,11 @@
 #include "ecs/io/restart_plan.hpp"
 #include "ecs/io/scene.hpp"
 #include "ecs/io/snapshot.hpp"
+#include "ecs/progress.hpp"
+#include "ecs/run_estimate.hpp"
+#include "ecs/setup.hpp"
 #include "ecs/simulation.hpp"
+#include "kernels/stress.hpp"
 
 using namespace densus;
 
@@ -123,30 +127,145 @@ void say_summary(const std::string& dir) {
   std::fprintf(stderr, "  the whole record: %s/summary.json\n", dir.c_str());
 }
 
-int check(const Scene& scene, const RunOptions& opt) {
+// A scene's run sized before anything is built: the settings completed as the run's set-up completes them, the
+// initial box and the estimate of what the run needs. A generated packing is not built (setup_without_packing:
+// its radii are drawn, not placed; 10^7 spheres took minutes and 3.4 GB to place); explicit particles are read
+// into `sim`, as its run reads them.
+struct Sizing {
+  Settings set;
+  Box box;
+  double H0 = 0, H1 = 0;  // the initial gap and that of the packing at box.solid_fraction
+  bool packing_built = false;
+  RadiusDraws draws;  // of a generated packing
+  RunEstimate estimate;
+};
+
+// `from`: a restart's point (the estimate covers what is left of the run).
+Sizing size_run(const Scene& scene, Simulation& sim, const RestartPoint* from) {
+  Sizing z;
+  double vs = 0;
+  if (sim.settings().generated) {
+    z.set = sim.settings();
+    World w;
+    z.draws = setup_without_packing(scene, z.set, w);
+    vs = z.draws.solid_volume;
+    z.box = w.box;
+    z.H0 = w.plates[1].y - w.plates[0].y;
+  } else {
+    sim.setup_particles();
+    z.packing_built = true;
+    z.set = sim.settings();
+    z.box = sim.world().box;
+    z.H0 = sim.world().plates[1].y - sim.world().plates[0].y;
+    vs = solid_volume(sim.world().p.radius);
+  }
+  z.H1 = vs / (scene.real("box.solid_fraction") * z.box.Lx * z.box.Lz);
+  int64_t prepare = preparation_steps(z.set, vs, z.box.Lx, z.box.Lz, z.H0, scene.real("box.solid_fraction"));
+  double strain_done = 0;
+  int64_t steps_done = 0;
+  if (from) {
+    prepare = from->phase == Phase::shear ? 0 : std::max<int64_t>(0, prepare - from->step);
+    if (from->phase == Phase::shear) strain_done = from->strain, steps_done = from->step;
+  }
+  z.estimate = estimate_run(z.set, z.set.particles, prepare, strain_done, steps_done);
+  return z;
+}
+
+const char* physics_name(const Settings& s) {
+  return s.fluid_coupling ? "coupled (DEM-PFV)" : s.lubrication ? "lubricated" : "dry";
+}
+
+// The scene key that sets N, for messages: particles.count, or the explicit particles' key.
+std::string count_key(const Scene& scene, const Settings& set) {
+  if (set.generated) return scene.at("particles.count") + "particles.count = " + std::to_string(set.particles);
+  const char* key = scene.has("particles.inline") ? "particles.inline" : "particles.file";
+  return scene.at(key) + std::to_string(set.particles) + " explicit particles";
+}
+
+// Empty when the estimate fits this machine's memory; otherwise why not, naming the key that sets N.
+std::string memory_refusal(const Scene& scene, const Sizing& z) {
+  const MemoryLimit limit = memory_limit();
+  if (!(limit.bytes > 0) || z.estimate.bytes <= limit.bytes) return "";
+  return count_key(scene, z.set) + " needs an estimated " + human_bytes(z.estimate.bytes) + " of memory, more than " +
+         (limit.from_environment ? "DENSUS_MEMORY_LIMIT = " + human_bytes(limit.bytes)
+                                 : "this machine's " + human_bytes(limit.bytes) + " (physical memory)") +
+         ": lower the count, or give --force to run anyway";
+}
+
+// The confinement's estimated steps beyond prepare.max_steps: the run would fail there.
+std::string preparation_warning(const Scene& scene, const Sizing& z) {
+  if (z.estimate.prepare_steps <= z.set.prepare_max_steps) return "";
+  char b[400];
+  std::snprintf(b, sizeof b,
+                "the confinement needs about %lld steps (the top plate comes down from H = %.4g m to about %.4g m at "
+                "prepare.plate_speed = %.3g m/s, then the packing settles), more than prepare.max_steps = %lld: the run "
+                "would stop there. Raise prepare.max_steps or prepare.plate_speed",
+                (long long)z.estimate.prepare_steps, z.H0, z.H1, z.set.prepare_plate_speed,
+                (long long)z.set.prepare_max_steps);
+  return scene.at("prepare.max_steps") + b;
+}
+
+// The first line of `densus run`: what it is about to do and what that will take.
+std::string run_line(const Sizing& z) {
+  char head[200];
+  std::snprintf(head, sizeof head, "%s: %zu spheres (%s, %s): ", z.set.scene_name.c_str(), z.set.particles,
+                z.set.generated ? "generated" : "explicit", physics_name(z.set));
+  return head + estimate_line(z.estimate, physical_memory_bytes());
+}
+
+int check(const Scene& scene, const RunOptions& opt, bool force) {
+  std::unique_ptr<RestartPlan> plan;
   if (!opt.restart.empty()) {  // what the restart would change (refused keys and passed strains throw here)
-    const RestartPlan plan = plan_restart(opt.restart, scene);
-    std::printf("restart: %s at %s step %lld (strain %.6g)\n", plan.point.files.run.c_str(),
-                plan.point.phase == Phase::shear ? "shear" : "preparation", (long long)plan.point.step,
-                plan.point.strain);
-    if (plan.physics_changed())
+    plan = std::make_unique<RestartPlan>(plan_restart(opt.restart, scene));
+    std::printf("restart: %s at %s step %lld (strain %.6g)\n", plan->point.files.run.c_str(),
+                plan->point.phase == Phase::shear ? "shear" : "preparation", (long long)plan->point.step,
+                plan->point.strain);
+    if (plan->physics_changed())
       std::printf("restart: the physics changes: %s (the averages start at the restart at the earliest)\n",
-                  plan.list(RestartKind::physics).c_str());
-    if (const std::string run = plan.list(RestartKind::run); !run.empty())
+                  plan->list(RestartKind::physics).c_str());
+    if (const std::string run = plan->list(RestartKind::run); !run.empty())
       std::printf("restart: also changed: %s\n", run.c_str());
     check_averaging_window(scene, derive_settings(scene));
   }
   Simulation sim(scene, opt);
-  sim.setup_particles();
-  std::fputs(describe(sim.settings()).c_str(), stdout);
-  const auto& w = sim.world();
-  std::printf("box: L_x = %.6g m, L_z = %.6g m, initial H = %.6g m\n", w.box.Lx, w.box.Lz,
-              w.plates[1].y - w.plates[0].y);
+  const Sizing z = size_run(scene, sim, plan ? &plan->point : nullptr);
+  std::fputs(describe(z.set).c_str(), stdout);
+  std::printf("box: L_x = %.6g m, L_z = %.6g m, initial H = %.6g m\n", z.box.Lx, z.box.Lz, z.H0);
+  if (!z.packing_built)
+    std::printf("packing: not built (a run places it at its start); the mean radius, dt and box above are those of "
+                "its %zu radii drawn with particles.seed (smallest %.6g m, largest %.6g m)\n",
+                z.draws.n, z.draws.r_min, z.draws.r_max);
+  std::fputs(estimate_text(z.estimate, z.set, physical_memory_bytes()).c_str(), stdout);
+  const std::string refusal = memory_refusal(scene, z);
+  if (!refusal.empty() && force) std::printf("warning: %s; accepted (--force)\n", refusal.c_str());
+  if (const std::string p = preparation_warning(scene, z); !p.empty()) std::printf("warning: %s\n", p.c_str());
+  const Schedule sched = Schedule::build(z.set);
   std::printf("systems: ");
-  for (const auto& n : sim.schedule().names()) std::printf("%s ", n.c_str());
-  std::printf("\n%s", sim.schedule().describe(sim.settings()).c_str());
+  for (const auto& n : sched.names()) std::printf("%s ", n.c_str());
+  std::printf("\n%s", sched.describe(z.set).c_str());
+  std::fflush(stdout);
+  if (!refusal.empty() && !force) throw SceneError(refusal);  // what `densus run` would refuse, after the estimate
   std::printf("scene is valid\n");
   return 0;
+}
+
+// Before `densus run` builds anything: its first line (unless --quiet), the refusal of a run larger than this
+// machine's memory (unless --force) and a confinement that would not finish. A restart of explicit particles is
+// not sized (its particles are in its state, read by the run).
+void announce_run(const Scene& scene, Simulation& sim, const RunOptions& opt, bool force) {
+  std::unique_ptr<RestartPlan> plan;
+  if (!opt.restart.empty()) {
+    if (!sim.settings().generated) return;
+    plan = std::make_unique<RestartPlan>(plan_restart(opt.restart, scene));
+  }
+  const Sizing z = size_run(scene, sim, plan ? &plan->point : nullptr);
+  if (!opt.quiet) std::fprintf(stderr, "%s\n", run_line(z).c_str());
+  if (const std::string m = memory_refusal(scene, z); !m.empty()) {
+    if (!force) throw SceneError(m);
+    std::fprintf(stderr, "warning: %s; running anyway (--force)\n", m.c_str());
+  }
+  if (const std::string p = preparation_warning(scene, z); !p.empty() && !opt.quiet)
+    std::fprintf(stderr, "warning: %s\n", p.c_str());
 }
 
 }  // namespace
@@ -175,8 +294,11 @@ int main(int argc, char** argv) {
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   run->add_option("--restart", opt.restart, "continue from the /restart state of a run.h5");
   run->add_flag("--quiet", opt.quiet, "no progress or timing table");
-  bool overwrite = false;
+  bool overwrite = false, force = false;
   run->add_flag("--overwrite", overwrite, "replace the run already in --out (refused without it)");
+  run->add_flag("--force", force,
+                "run even when its estimated memory exceeds this machine's physical memory, or DENSUS_MEMORY_LIMIT "
+                "(bytes) when set (refused without it)");
 
   auto* chk = app.add_subcommand("check", "validate a scene and print what it derives (N, dt, schedule)");
   chk->add_option("scene", check_path, "scene file (TOML)");
@@ -185,6 +307,8 @@ int main(int argc, char** argv) {
       ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   chk->add_option("--restart", check_opt.restart, "check the scene stored in a run.h5");
+  bool check_force = false;
+  chk->add_flag("--force", check_force, "accept a scene whose estimated memory exceeds this machine's (as run --force)");
 
   app.add_subcommand("schema", "print the scene keys as a Markdown table");
 
@@ -199,12 +323,13 @@ int main(int argc, char** argv) {
       std::fputs(schema_markdown().c_str(), stdout);
       return 0;
     }
-    if (chk->parsed()) return check(resolve_scene(check_path, check_opt, check_sets), check_opt);
+    if (chk->parsed()) return check(resolve_scene(check_path, check_opt, check_sets), check_opt, check_force);
     refuse_to_replace(opt, overwrite);
     Scene scene = resolve_scene(scene_path, opt, sets);
     if (run->count("--threads") && opt.threads == 0) scene.set("run.threads=0");  // measured, as run.threads = 0
     opt.catch_signals = true;
     Simulation sim(scene, opt);
+    announce_run(scene, sim, opt, force);
     sim.run();
     if (const int sig = sim.interrupted()) {
       // Said even with --quiet: the one line that tells how to go on. Exit 128 + signal, as a shell reports it.
