@@ -212,6 +212,7 @@ if(DENSUS_TESTS)
     tests/test_lees_edwards.cpp
     tests/test_particle_order.cpp
     tests/test_step_alloc.cpp
+    tests/test_large_run.cpp
   )
   target_link_libraries(densus_tests PRIVATE densus_core densus_flow GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(densus_tests PRIVATE DENSUS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
