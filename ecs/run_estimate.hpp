@@ -15,6 +15,7 @@
 #include <type_traits>
 
 #include "ecs/settings.hpp"
+#include "ecs/workspace.hpp"
 #include "ecs/world.hpp"
 
 namespace densus {
