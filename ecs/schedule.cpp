@@ -49,9 +49,41 @@ Schedule Schedule::build(const Settings& s, std::span<const System* const> syste
   return out;
 }
 
+const Cadence observe_steps{0, "observe (run.observe_interval)", [](const Settings& s) { return s.observe_interval; },
+                            in_both};
+const Cadence snapshot_steps{1, "snapshot (run.snapshot_interval)",
+                             [](const Settings& s) { return s.snapshot_interval; }, in_shear};
+const Cadence pairs_steps{2, "pairs (output.pairs_interval)", [](const Settings& s) { return s.pairs_interval; },
+                          in_shear};
+
+std::string Trigger::describe() const {
+  std::string out = phases == in_both ? "" : phases == in_shear ? "shear" : "preparation";
+  if (!on.empty()) {
+    out += out.empty() ? "steps of " : ", steps of ";
+    for (std::size_t k = 0; k < on.size(); ++k) out += (k ? " | " : "") + std::string(on[k]->name);
+  }
+  if (output) out += out.empty() ? "with a run file" : ", with a run file";
+  return out.empty() ? "every step" : out;
+}
+
 void Schedule::run_once(Context& c) {
   using clock = std::chrono::steady_clock;
+  // The pass's step and phase, and which cadences act on it: evaluated once, before any system runs.
+  const int64_t n = c.world.step + 1;
+  const uint8_t phase = c.world.phase == Phase::prepare ? in_prepare : in_shear;
+  bool acts[cadence_count];
+  for (const Cadence* k : {&observe_steps, &snapshot_steps, &pairs_steps}) {
+    const int64_t every = k->interval(c.settings);
+    acts[k->id] = (k->phases & phase) && every > 0 && n % every == 0;
+  }
   for (auto& e : systems_) {
+    const Trigger& t = e.system->when;
+    if (!(t.phases & phase) || (t.output && !c.out)) continue;
+    if (!t.on.empty()) {
+      bool any = false;
+      for (const Cadence* k : t.on) any = any || acts[k->id];
+      if (!any) continue;
+    }
     const auto t0 = clock::now();
     e.system->run(c);
     e.seconds += std::chrono::duration<double>(clock::now() - t0).count();
@@ -101,7 +133,7 @@ std::string Schedule::table(double total) const {
 }
 
 std::string Schedule::describe(const Settings& s) const {
-  std::string out = "schedule (system: reads -> writes):\n";
+  std::string out = "schedule (system [when it acts]: reads -> writes):\n";
   auto list = [&](const std::vector<Access>& v) {
     std::string l;
     for (const Access& a : v)
@@ -109,7 +141,8 @@ std::string Schedule::describe(const Settings& s) const {
     return l.empty() ? std::string("-") : l;
   };
   for (const auto& e : systems_)
-    out += "  " + e.name + ": " + list(e.system->reads) + " -> " + list(e.system->writes) + "\n";
+    out += "  " + e.name + " [" + e.system->when.describe() + "]: " + list(e.system->reads) + " -> " +
+           list(e.system->writes) + "\n";
   return out;
 }
 

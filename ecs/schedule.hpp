@@ -2,6 +2,7 @@
 // and writes. Building it checks that every read is state (kept between steps, saved in /restart) or
 // written by an earlier system; running it times every system (the end-of-run breakdown table).
 #pragma once
+#include <cstdint>
 #include <map>
 #include <span>
 #include <stdexcept>
@@ -36,12 +37,38 @@ struct Access {
   bool applies(const Settings& s) const { return !when || when(s); }
 };
 
+// When a system acts (System::when), evaluated by the schedule once per step before the step's first system,
+// so that no system tests an interval or the phase to know whether to run. The step number n is that of the
+// step the pass completes: world.step + 1 at the start of the pass (integrate advances world.step), the same
+// for the systems before and after integrate.
+enum PhaseMask : uint8_t { in_prepare = 1, in_shear = 2, in_both = 3 };
+// A run's cadence: the steps n with n % interval(settings) == 0, in the given phases (interval <= 0: never).
+struct Cadence {
+  int id;                 // index into the pass's evaluated cadences (observe, snapshot, pairs)
+  std::string_view name;  // as `densus check` prints it, with the scene key: "observe (run.observe_interval)"
+  int64_t (*interval)(const Settings&);
+  uint8_t phases;
+};
+extern const Cadence observe_steps;   // run.observe_interval, both phases: observables, guard checks
+extern const Cadence snapshot_steps;  // run.snapshot_interval, shear: frames and the restart state
+extern const Cadence pairs_steps;     // output.pairs_interval, shear: /pairs frames
+inline constexpr int cadence_count = 3;
+struct Trigger {
+  uint8_t phases = in_both;
+  // Empty: every step of those phases. Else the steps where any of these acts ("on the steps another system
+  // acts": the film power is wanted where /pairs, the observables or a guard check read it).
+  std::vector<const Cadence*> on = {};
+  bool output = false;  // only in a run with a run file (Context::out)
+  std::string describe() const;
+};
+
 // A system: one file in ecs/systems/, registered by one line in ecs/systems/registry.cpp.
 struct System {
   std::string_view name;
   std::vector<Access> reads, writes;
   bool (*enabled)(const Settings&);
   void (*run)(Context&);
+  Trigger when = {};  // every step of both phases unless it says otherwise
 };
 
 // Every system, in pipeline order (ecs/systems/registry.cpp).
@@ -76,7 +103,7 @@ class Schedule {
   std::map<std::string, long> calls() const;
   // LAMMPS-style breakdown: system, seconds, calls, us/call, share of total.
   std::string table(double total_seconds) const;
-  // `densus check`: system, reads, writes (the accesses that apply to these settings).
+  // `densus check`: system, when it acts, reads, writes (the accesses that apply to these settings).
   std::string describe(const Settings& s) const;
 
  private:

@@ -19,18 +19,25 @@ TEST(Schedule, SceneChoosesTheSystemsInPipelineOrder) {
   const Settings lub =
       settings_of("[particles]\ncount = 10\n[fluid]\nviscosity = 1.0\n[output]\npairs_interval = 10\n");
   EXPECT_EQ(Schedule::build(lub).names(),
-            (std::vector<std::string>{"neighbours", "contact", "lubrication", "gather", "pair_rows", "plates",
-                                      "integrate", "guards", "observe", "pair_export", "snapshot"}));
+            (std::vector<std::string>{"neighbours", "contact", "lubrication", "lub_power", "gather", "pair_rows",
+                                      "plates", "integrate", "guards", "observe", "pair_export", "snapshot"}));
   // The energy books are a diagnostic the scene asks for (output.energy_budget).
   const Settings books = settings_of(
       "[particles]\ncount = 10\n[fluid]\nviscosity = 1.0\n[output]\npairs_interval = 10\nenergy_budget = true\n");
   EXPECT_EQ(Schedule::build(books).names(),
-            (std::vector<std::string>{"neighbours", "contact", "lubrication", "gather", "pair_rows", "plates",
-                                      "energy_pre", "integrate", "energy", "guards", "observe", "pair_export",
+            (std::vector<std::string>{"neighbours", "contact", "lubrication", "lub_power", "gather", "pair_rows",
+                                      "plates", "energy_pre", "integrate", "energy", "guards", "observe", "pair_export",
                                       "snapshot"}));
   // check prints what each system touches; the gather reads lubrication forces only when they exist
   const std::string d = Schedule::build(dry).describe(dry), l = Schedule::build(lub).describe(lub);
-  EXPECT_NE(d.find("gather: pairs.list"), std::string::npos) << d;
+  EXPECT_NE(d.find("gather [every step]: pairs.list"), std::string::npos) << d;
+  // and when it acts (System::when): the cadences with their scene keys
+  EXPECT_NE(l.find("pair_rows [shear, steps of pairs (output.pairs_interval), with a run file]"), std::string::npos)
+      << l;
+  EXPECT_NE(l.find("lub_power [shear, steps of pairs (output.pairs_interval) | observe (run.observe_interval) | "
+                   "snapshot (run.snapshot_interval)]"),
+            std::string::npos)
+      << l;
   EXPECT_EQ(d.find("pairs.f_lub_normal"), std::string::npos) << d;
   EXPECT_NE(l.find("pairs.f_lub_normal"), std::string::npos) << l;
 }
@@ -68,4 +75,39 @@ TEST(Schedule, RunTimesEverySystem) {
   EXPECT_EQ(sched.systems()[0].calls, 5);
   EXPECT_GE(sched.systems()[0].seconds, 0.0);
   EXPECT_NE(sched.table(1.0).find("counter"), std::string::npos);
+}
+
+// The schedule evaluates each system's trigger once per pass, for the step the pass completes (world.step + 1
+// at its start): a cadence acts on the multiples of its interval, in its phases; a phase mask keeps a system
+// out of the other phase; `output` needs a run file.
+TEST(Schedule, TriggersActOnTheirStepsAndPhases) {
+  const Settings s = settings_of("[particles]\ncount = 10\n[run]\nobserve_interval = 3\nsnapshot_interval = 4\n");
+  static std::vector<int64_t> every, observed, guarded, shear_only, written;
+  for (auto* v : {&every, &observed, &guarded, &shear_only, &written}) v->clear();
+  // the step a system sees: +1 before the integrator's advance (here: a system that advances the step)
+  const System a{"every", {}, {}, always, [](Context& c) { every.push_back(c.world.step + 1); }};
+  const System b{"observed", {}, {}, always, [](Context& c) { observed.push_back(c.world.step + 1); },
+                 {in_both, {&observe_steps}}};
+  const System adv{"advance", {}, {}, always, [](Context& c) { ++c.world.step; }};
+  const System d{"guarded", {}, {}, always, [](Context& c) { guarded.push_back(c.world.step); },
+                 {in_both, {&observe_steps, &snapshot_steps}}};
+  const System e{"shear_only", {}, {}, always, [](Context& c) { shear_only.push_back(c.world.step); }, {in_shear}};
+  const System f{"written", {}, {}, always, [](Context& c) { written.push_back(c.world.step); },
+                 {in_shear, {}, true}};
+  const System* all[] = {&a, &b, &adv, &d, &e, &f};
+  Schedule sched = Schedule::build(s, all);
+  World w;
+  Workspace work;
+  Context c{w, s, work};
+  for (int k = 0; k < 6; ++k) sched.run_once(c);  // preparation, steps 1-6
+  w.phase = Phase::shear;
+  w.step = 0;
+  for (int k = 0; k < 8; ++k) sched.run_once(c);  // shear, steps 1-8 (no run file)
+  EXPECT_EQ(every.size(), 14u);
+  EXPECT_EQ(observed, (std::vector<int64_t>{3, 6, 3, 6}));
+  // observe steps in both phases, snapshot steps (4, 8) in the shear only
+  EXPECT_EQ(guarded, (std::vector<int64_t>{3, 6, 3, 4, 6, 8}));
+  EXPECT_EQ(shear_only, (std::vector<int64_t>{1, 2, 3, 4, 5, 6, 7, 8}));
+  EXPECT_TRUE(written.empty());
+  EXPECT_EQ(sched.systems()[1].calls, 4);  // a system that did not act is not counted
 }

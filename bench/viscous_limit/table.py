@@ -105,8 +105,8 @@ def inertial_contribution(rows):
     plain = [s for s in rows if os.path.basename(s["dir"]).count("_") == 1]
     out = ["| Iv | I | St | mu - mu(I_min) | in errors | phi_bulk - phi_bulk(I_min) | in errors | mu_inertial |",
            "|---|---|---|---|---|---|---|---|"]
-    for iv in sorted({s["Iv"] for s in plain}):
-        g = sorted((s for s in plain if s["Iv"] == iv), key=lambda s: s["I"])
+    for iv in sorted({round(s["Iv"], 9) for s in plain}):  # the Iv asked, derived per run (last bits differ)
+        g = sorted((s for s in plain if round(s["Iv"], 9) == iv), key=lambda s: s["I"])
         ref = g[0]
         for s in g[1:]:
             dm = s["mu"] - ref["mu"]

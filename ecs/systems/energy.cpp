@@ -95,8 +95,9 @@ extern const System energy_pre{
     lubricated_plate_cell,
     [](Context& c) {
       World& w = c.world;
-      if (w.phase == Phase::shear) w.energy.lub_power_pre = film_power(c, w.p.vel, w.p.omega);
+      w.energy.lub_power_pre = film_power(c, w.p.vel, w.p.omega);
     },
+    {in_shear},
 };
 
 extern const System energy{
@@ -129,7 +130,6 @@ extern const System energy{
       World& w = c.world;
       const Settings& s = c.settings;
       EnergyBudget& e = w.energy;
-      if (w.phase != Phase::shear) return;
       const Particles& p = w.p;
       const double K = kinetic_energy(p.vel, p.omega, p.mass, p.inertia, p.body);
       const Vec3 F[2] = {plate_force_from_spheres(c, 0), plate_force_from_spheres(c, 1)};
@@ -155,6 +155,7 @@ extern const System energy{
         e.plate_force_prev[b] = F[b];
       }
     },
+    {in_shear},
 };
 
 }  // namespace densus::systems

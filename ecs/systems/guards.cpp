@@ -24,12 +24,6 @@ std::function<void(World&)> guard_fault_hook;
 namespace densus::systems {
 namespace {
 
-bool guard_step(const Context& c) {
-  const int64_t s = c.world.step;
-  return s % c.settings.observe_interval == 0 ||
-         (c.world.phase == Phase::shear && s % c.settings.snapshot_interval == 0);
-}
-
 double reference_energy(const Context& c) {
   const World& w = c.world;
   const Settings& s = c.settings;
@@ -115,7 +109,6 @@ extern const System guards{
     {"health"},
     always,
     [](Context& c) {
-      if (!guard_step(c)) return;
       if (guard_fault_hook) guard_fault_hook(c.world);
       const World& w = c.world;
       const Settings& s = c.settings;
@@ -141,6 +134,7 @@ extern const System guards{
                                     p.vel, p.omega, p.id);
       if (r.tripped()) trip(c, r);
     },
+    {in_both, {&observe_steps, &snapshot_steps}},  // the observed steps and the snapshots (shear)
 };
 
 }  // namespace densus::systems

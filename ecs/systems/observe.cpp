@@ -26,9 +26,8 @@ extern const System observe{
      {"fluid.pressure", coupled}},
     {"observables"},
     always,
-    [](Context& c) {
-      if (c.world.phase == Phase::shear && c.world.step % c.settings.observe_interval == 0) record_observables(c);
-    },
+    [](Context& c) { record_observables(c); },
+    {in_shear, {&observe_steps}},
 };
 
 }  // namespace densus::systems

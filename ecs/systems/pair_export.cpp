@@ -13,11 +13,12 @@ extern const System pair_export{
     [](const Settings& s) { return s.pairs_interval > 0; },
     [](Context& c) {
       World& w = c.world;
-      if (!c.out || w.phase != Phase::shear || w.step % c.settings.pairs_interval != 0 || !w.pair_rows.ready) return;
+      if (!w.pair_rows.ready) return;  // rows taken at this step's force instant (pair_rows)
       c.out->pairs_frame(w);
       w.pair_rows.ready = false;
       c.out->flush();
     },
+    {in_shear, {&pairs_steps}, true},
 };
 
 }  // namespace densus::systems

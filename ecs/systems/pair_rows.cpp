@@ -147,12 +147,11 @@ extern const System pair_rows{
     [](const Settings& s) { return s.pairs_interval > 0; },
     [](Context& c) {
       World& w = c.world;
-      // integrate advances w.step after this system: this step ends with a frame when (step + 1) is due
-      if (!c.out || w.phase != Phase::shear || (w.step + 1) % c.settings.pairs_interval != 0) return;
       const bool mid = c.settings.lubrication && c.settings.lub.implicit && c.work.lub.z_v.size() == w.p.size();
       take_rows(w, w.pair_rows, mid ? std::span<const Vec3>(c.work.lub.z_v) : std::span<const Vec3>(w.p.vel),
                 mid ? std::span<const Vec3>(c.work.lub.z_w) : std::span<const Vec3>(w.p.omega));
     },
+    {in_shear, {&pairs_steps}, true},  // the steps that end with a /pairs frame (pair_export)
 };
 
 }  // namespace densus::systems

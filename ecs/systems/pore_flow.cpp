@@ -46,7 +46,6 @@ extern const System pore_flow{
     coupled,
     [](Context& c) {
       World& w = c.world;
-      if (w.phase == Phase::prepare) return;
       Fluid& f = w.fluid;
       restore_pore_flow(c.settings, w);  // a restart: rebuild the network it saved (same inputs, same mesh and factor)
       auto t0 = std::chrono::steady_clock::now();
@@ -63,6 +62,7 @@ extern const System pore_flow{
       for (std::size_t k = 0; k < w.p.size(); ++k) w.p.force[k] += f.force[k];
       f.seconds_forces += since(t0);
     },
+    {in_shear},  // the confinement is dry
 };
 
 }  // namespace densus::systems

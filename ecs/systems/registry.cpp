@@ -6,6 +6,7 @@
   X(neighbours)           \
   X(contact)              \
   X(lubrication)          \
+  X(lub_power)            \
   X(gather)               \
   X(pore_flow)            \
   X(pair_rows)            \

@@ -12,11 +12,10 @@ extern const System snapshot{
     {"run.h5:/particles", "run.h5:/restart"},
     always,
     [](Context& c) {
-      const World& w = c.world;
-      if (!c.out || w.phase != Phase::shear || w.step % c.settings.snapshot_interval != 0) return;
-      c.out->snapshot(w);
+      c.out->snapshot(c.world);
       c.out->flush();
     },
+    {in_shear, {&snapshot_steps}, true},
 };
 
 }  // namespace densus::systems
