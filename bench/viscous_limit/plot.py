@@ -12,6 +12,7 @@ import os
 import sys
 
 import matplotlib
+import matplotlib.ticker
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
@@ -47,6 +48,10 @@ def main(table, figure):
     b.set_xlabel("inertial number I")
     b.set_ylabel("phi_bulk - phi_Boyer(Iv)")
     b.legend(fontsize=7)
+    for ax in (a, b):  # the I run, as plain numbers
+        ax.set_xticks(sorted({r["I"] for r in rows}))
+        ax.xaxis.set_major_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+        ax.xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
     fig.suptitle("scenes/shear_lub.toml in rate mode, N = 1000: mu and phi against I at fixed Iv")
     fig.tight_layout()
     fig.savefig(figure, dpi=120)

@@ -25,8 +25,12 @@ fi
 name_of() {  # iv I [key=value ...] -> directory name
   local n="iv$1_I$2"
   shift 2
-  for kv in "$@"; do n+="_${kv##*.}"; done
-  echo "${n//=/}"
+  local key
+  for kv in "$@"; do  # contact.roughness=0.07 -> _roughness0.07
+    key=${kv%%=*}
+    n+="_${key##*.}${kv#*=}"
+  done
+  echo "$n"
 }
 run_one() {
   local iv=$1 inertial=$2
