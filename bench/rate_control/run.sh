@@ -33,18 +33,15 @@ run_one() {
     --set particles.seed="$seed" --set run.target_mu_rel_err=0.02 --set run.strain=20 > "$dir.log" 2>&1 ||
     echo "failed: $dir (see $dir.log)"
 }
-running=0
+# shellcheck source=bench/pool.sh
+source "$(dirname "$0")/../pool.sh"
 for j in "${jobs[@]}"; do
   # shellcheck disable=SC2086
   read -r mode iv inertial seed <<<"$j"
   dir="$out/${mode}_iv${iv}"
   ((seed > 1)) && dir+="_s$seed"
   [[ -f $dir/summary.json ]] && continue
-  run_one $j &
-  running=$((running + 1))
-  if ((running == 2)); then
-    wait -n
-    running=$((running - 1))
-  fi
+  # shellcheck disable=SC2086
+  pool_add run_one $j
 done
 wait

@@ -43,16 +43,12 @@ run_one() {
     --set run.target_mu_rel_err=0.02 --set run.strain="$cap" --set run.snapshot_interval=5000 \
     "${sets[@]}" >"$dir.log" 2>&1 || echo "failed: $dir (see $dir.log)"
 }
-running=0
+# shellcheck source=bench/pool.sh
+source "$(dirname "$0")/../pool.sh"
 for j in "${jobs[@]}"; do
   # shellcheck disable=SC2086
   set -- $j
   [[ -f $out/$(name_of "$@")/summary.json ]] && continue
-  run_one "$@" &
-  running=$((running + 1))
-  if ((running == 2)); then
-    wait -n
-    running=$((running - 1))
-  fi
+  pool_add run_one "$@"
 done
 wait
