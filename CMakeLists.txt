@@ -149,6 +149,7 @@ add_library(densus_core STATIC
   ecs/thread_trial.cpp
   ecs/observe.cpp
   ecs/progress.cpp
+  ecs/run_signals.cpp
   ecs/schedule.cpp
   ecs/simulation.cpp
   ecs/simulation_script.cpp

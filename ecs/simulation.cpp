@@ -4,17 +4,12 @@
 #include <tbb/info.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
 #include <span>
-#include <ctime>
-#include <csignal>
-
-#include <unistd.h>
 
 #include "ecs/io/restart_plan.hpp"
 #include "ecs/io/snapshot.hpp"
@@ -22,6 +17,7 @@
 #include "ecs/io/xdmf.hpp"
 #include "ecs/observe.hpp"
 #include "ecs/progress.hpp"
+#include "ecs/run_signals.hpp"
 #include "ecs/run_estimate.hpp"
 #include "ecs/setup.hpp"
 #include "ecs/thread_trial.hpp"
@@ -30,67 +26,14 @@
 
 namespace densus {
 namespace {
-// SIGINT/SIGTERM (RunOptions::catch_signals): the first asks the run to stop at the next step boundary; a
-// second one ends the process at once (default action), as an impatient user expects.
-// Two signals may be handled at once on two threads: the count decides which one is the second.
-volatile std::sig_atomic_t g_signal = 0;
-std::atomic<int> g_signals{0};
-static_assert(std::atomic<int>::is_always_lock_free, "a lock-free atomic is async-signal-safe");
-
-extern "C" void on_signal(int sig) {
-  if (g_signals.fetch_add(1) > 0) {
-    std::signal(sig, SIG_DFL);
-    std::raise(sig);
-    return;
-  }
-  g_signal = sig;
-  const char msg[] = "\ndensus: stopping after this step, saving the state (a second Ctrl-C quits at once)\n";
-  [[maybe_unused]] const auto n = ::write(2, msg, sizeof msg - 1);
-}
-
-// Installs the handlers for the life of a run and puts the previous ones back.
-class SignalGuard {
- public:
-  explicit SignalGuard(bool on) : on_(on) {
-    if (!on_) return;
-    g_signal = 0;
-    g_signals = 0;
-    struct sigaction sa {};
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);  // one handler at a time: a SIGTERM right after a SIGINT is the second signal
-    sigaddset(&sa.sa_mask, SIGINT);
-    sigaddset(&sa.sa_mask, SIGTERM);
-    sa.sa_flags = SA_RESTART;
-    sigaction(SIGINT, &sa, &old_int_);
-    sigaction(SIGTERM, &sa, &old_term_);
-  }
-  ~SignalGuard() {
-    if (!on_) return;
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-
- private:
-  bool on_;
-  struct sigaction old_int_ {}, old_term_ {};
-};
-
 struct Interrupted : RunError {
   using RunError::RunError;
 };
-
-double process_cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
-}
 }  // namespace
 
 bool restart_state_due(double since_last, double elapsed, double last_cost) {
   return since_last >= std::max({0.5, 0.1 * elapsed, 20.0 * last_cost});
 }
-
-const char* signal_name(int sig) { return sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "a signal"; }
 
 Simulation::Simulation(Scene scene, RunOptions opt) : scene_(std::move(scene)), opt_(std::move(opt)) {
   set_ = derive_settings(scene_);
@@ -335,7 +278,7 @@ void Simulation::run() {
             [&] {
               progress.prepare_tick(w_);
               say_run_warnings();
-              if (g_signal) throw Interrupted("");
+              if (pending_signal()) throw Interrupted("");
               maybe_save_state();
             });
         progress.prepare_done(w_);
@@ -373,8 +316,8 @@ void Simulation::run() {
       }
       progress.shear_tick(w_);
       say_run_warnings();
-      if (g_signal) {
-        interrupted_ = g_signal;
+      if (pending_signal()) {
+        interrupted_ = pending_signal();
         break;
       }
       if (w_.step % set_.snapshot_interval == 0)
@@ -413,7 +356,7 @@ void Simulation::run() {
     }
   } catch (const Interrupted&) {
     // In the preparation: its state (phase prepare) is what a restart continues; there is no frame yet.
-    interrupted_ = g_signal;
+    interrupted_ = pending_signal();
     try {
       out_->save_state(w_);
       out_->close();

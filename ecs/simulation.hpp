@@ -36,7 +36,6 @@ struct RunOptions {
 // a tenth of elapsed (a run killed at any moment loses at most about a tenth of its work), but not more often
 // than every half second nor than 20 times the write's own cost (writing costs at most 5 % of the run).
 bool restart_state_due(double since_last, double elapsed, double last_cost);
-const char* signal_name(int sig);  // "SIGINT", "SIGTERM"
 
 class Simulation {
  public:

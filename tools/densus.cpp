@@ -1,4 +1,4 @@
-// densus: run or check a scene (design.md, "Command line"). CLI11 parses the command line.
+// densus: run or check a scene (docs/interfaces.md, "Command line"). CLI11 parses the command line.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>

@@ -174,7 +174,7 @@ SteadyVerdict write_summary_json(const std::string& path, const SummaryInput& in
   j["shear_rate_run"] = mean(rate);
   j["I_run"] = s.inertial_number * run_over_set;
   j["Iv_run"] = s.Iv * run_over_set;
-  // each sigma_xy part divided by the normal stress (design.md)
+  // each sigma_xy part divided by the normal stress (docs/interfaces.md, "summary.json")
   auto part = [&](const char* key, const std::string& series, bool computed) {
     j[key] = have && computed && o.values.count(series) ? mean(avg(series)) / s.normal_stress : NAN;
   };

@@ -1,4 +1,4 @@
-// summary.json: the flat contract of design.md, with block-averaged steady-state values.
+// summary.json: the flat contract of docs/interfaces.md ("summary.json"), with block-averaged steady-state values.
 #pragma once
 #include <cmath>
 #include <map>
