@@ -153,6 +153,7 @@ add_library(densus_core STATIC
   ecs/schedule.cpp
   ecs/simulation.cpp
   ecs/simulation_script.cpp
+  ecs/simulation_restart.cpp
   ${DENSUS_SYSTEM_SOURCES}
 )
 target_link_libraries(densus_core PUBLIC densus_io PRIVATE nlohmann_json::nlohmann_json)

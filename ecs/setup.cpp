@@ -70,7 +70,7 @@ RadiusDraws setup_without_packing(const Scene& s, Settings& set, World& w) {
 }
 
 void setup_particles(const Scene& s, Settings& set, World& w,
-                     const std::function<void(const std::string&)>& stage) {
+                     const std::function<void(const std::string&)>& stage, const std::function<void()>& poll) {
   auto say = [&](const std::string& what) {
     if (stage) stage(what);
   };
@@ -86,7 +86,7 @@ void setup_particles(const Scene& s, Settings& set, World& w,
     size_generated_box(s, solid_volume(radii), Lx, Lz, H);
     w.box = {Lx, Lz};
     say("placing " + std::to_string(n) + " spheres (random loose packing)");
-    const auto pos = random_loose_packing(uint64_t(s.integer("particles.seed")), radii, w.box, 0, H);
+    const auto pos = random_loose_packing(uint64_t(s.integer("particles.seed")), radii, w.box, 0, H, poll);
     say("building the particle components");
     // Reserved: grown by p.add alone, the vectors would hold up to twice their size (10^7 spheres: 1.5 GB more).
     for (auto* v : {&p.pos, &p.vel, &p.omega, &p.force, &p.torque}) v->reserve(n);

@@ -13,8 +13,10 @@ namespace densus {
 // Generates or loads the particles, sizes the box and the plates, completes `set` (ecs/time_step.hpp)
 // and sets the phase's time step.
 // `stage` (may be empty) is told what a long set-up is doing ("placing 10000000 spheres ...").
+// `poll` (may be empty) is called while a generated packing is placed (kernels/packing.hpp).
 void setup_particles(const Scene& scene, Settings& set, World& w,
-                     const std::function<void(const std::string&)>& stage = {});
+                     const std::function<void(const std::string&)>& stage = {},
+                     const std::function<void()>& poll = {});
 
 // The radii of a generated packing (kernels/packing.hpp random_radii: the same generator, seed, formula and
 // order) reduced as they are drawn, in O(1) memory: what the box, the time step and the shear rate depend on.

@@ -42,8 +42,9 @@ Simulation::Simulation(Scene scene, RunOptions opt) : scene_(std::move(scene)), 
 
 Simulation::~Simulation() = default;
 
-void Simulation::setup_particles(const std::function<void(const std::string&)>& stage) {
-  densus::setup_particles(scene_, set_, w_, stage);
+void Simulation::setup_particles(const std::function<void(const std::string&)>& stage,
+                                 const std::function<void()>& poll) {
+  densus::setup_particles(scene_, set_, w_, stage, poll);
   sched_ = Schedule::build(set_);
 }
 
@@ -125,45 +126,6 @@ SteadyState Simulation::mu_steady_state() const {
   return st;
 }
 
-// The accepted changes of a restart (plan_restart refused the others): said in the log; a change of the physics
-// starts the averaging window (and the stopping rule's series) at the restart strain at the earliest, and a new
-// shear rate is given to the plates (their speed is part of the saved state).
-void Simulation::apply_restart_changes(Progress& progress) {
-  const RestartPlan& plan = *restart_;
-  char buf[160];
-  std::snprintf(buf, sizeof buf, "restart: continuing %s from %s step %lld (strain %.6g)", plan.point.files.run.c_str(),
-                w_.phase == Phase::shear ? "shear" : "preparation", (long long)w_.step, w_.strain);
-  progress.say(buf);
-  if (const std::string run = plan.list(RestartKind::run); !run.empty()) progress.say("restart: also changed: " + run);
-  if (!plan.physics_changed()) return;
-  std::string said = "restart: the physics changes here: " + plan.list(RestartKind::physics);
-  if (w_.phase == Phase::shear) {
-    Settings before = derive_settings(plan.stored);
-    derive_from_particles(plan.stored, w_.p, before);
-    if (before.shear_rate != set_.shear_rate) {
-      const double H = w_.plates[1].y - w_.plates[0].y;
-      w_.plate_speed =
-          before.shear_rate > 0 ? w_.plate_speed * (set_.shear_rate / before.shear_rate) : set_.shear_rate * H;
-      if (set_.lees_edwards) w_.box.le_speed = w_.plate_speed;
-      for (int k = 0; k < 2; ++k) w_.plates[k].vel.x = (k == 0 ? -0.5 : 0.5) * w_.plate_speed;
-      std::snprintf(buf, sizeof buf, " (the plates' shear rate %.6g -> %.6g 1/s)", before.shear_rate, set_.shear_rate);
-      said += buf;
-    }
-    if (before.viscosity != set_.viscosity) {  // fluid.viscous_number: eta follows the rate and the normal stress
-      std::snprintf(buf, sizeof buf, " (viscosity %.6g -> %.6g Pa s)", before.viscosity, set_.viscosity);
-      said += buf;
-    }
-    // after the restart strain: its own row is the last one of the earlier physics
-    const double from = std::max(set_.average_from, std::nextafter(w_.strain, INFINITY));
-    std::snprintf(buf, sizeof buf, "; the averages start after strain %.6g (run.average_from_strain = %.6g)", from,
-                  set_.average_from);
-    said += buf;
-    set_.average_from = from;
-    window_floor_ = w_.strain;
-  }
-  progress.say(said);
-}
-
 std::map<std::string, double> Simulation::timings() const {
   std::map<std::string, double> t = sched_.seconds();
   if (meshed(set_)) t["triangulation"] = w_.triangulation_seconds;  // part of "neighbours"
@@ -204,6 +166,8 @@ void Simulation::run() {
   double shear_wall = 0;
   const SignalGuard signals(opt_.catch_signals);
   interrupted_ = 0;
+  interrupted_in_setup_ = false;
+  bool have_file = false;  // this run's run.h5 exists (an interruption before it has nothing to save)
   const auto run_t0 = clock::now();
   try {
     if (!opt_.restart.empty()) {
@@ -224,7 +188,10 @@ void Simulation::run() {
       apply_restart_changes(progress);
     } else if (w_.p.size() == 0) {
       Ticker ticker("setting up", opt_.quiet || !set_.progress);  // a large packing takes minutes to place
-      setup_particles([&](const std::string& part) { ticker.stage(part); });
+      setup_particles([&](const std::string& part) { ticker.stage(part); },
+                      [] {  // a signal stops the placement of a large packing too
+                        if (pending_signal()) throw Interrupted("");
+                      });
     } else if (sched_.systems().empty()) {
       sched_ = Schedule::build(set_);
     }
@@ -240,6 +207,7 @@ void Simulation::run() {
       std::filesystem::remove(std::filesystem::path(opt_.out_dir) / stale, ec);
     }
     out_ = std::make_unique<RunFile>(opt_.out_dir + "/run.h5", scene_.to_toml(), set_.scene_name);
+    have_file = true;
     if (restart_) {  // the earlier legs' frames stay reachable from this run.h5: /history/previous
       const RestartPoint& pt = restart_->point;
       out_->link_history(pt.files.run, pt.step, pt.strain, pt.time, restart_->list(RestartKind::physics),
@@ -355,8 +323,13 @@ void Simulation::run() {
       std::fprintf(stderr, ", pairs per particle %.2f\n", double(w_.pairs.size()) / double(std::max<std::size_t>(1, w_.p.size())));
     }
   } catch (const Interrupted&) {
-    // In the preparation: its state (phase prepare) is what a restart continues; there is no frame yet.
     interrupted_ = pending_signal();
+    if (!have_file) {  // while the packing was placed: no run file, nothing to continue from
+      interrupted_in_setup_ = true;
+      write_summary("interrupted", interruption(), shear_wall);
+      return;
+    }
+    // In the preparation: its state (phase prepare) is what a restart continues; there is no frame yet.
     try {
       out_->save_state(w_);
       out_->close();
@@ -388,6 +361,8 @@ void Simulation::run() {
 }
 
 std::string Simulation::interruption() const {
+  if (interrupted_in_setup_)
+    return std::string("interrupted by ") + signal_name(interrupted_) + " while the packing was placed";
   std::string s = std::string("interrupted by ") + signal_name(interrupted_) + " at " +
                   (w_.phase == Phase::prepare ? "preparation " : "shear ") + "step " + std::to_string(w_.step);
   if (w_.phase == Phase::shear) s += " (strain " + std::to_string(w_.strain) + ")";

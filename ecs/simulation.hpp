@@ -45,7 +45,8 @@ class Simulation {
   void run();
   // Single pieces, for tests and benchmarks.
   // generate or load, size the box, derive dt and build the schedule; `stage` (may be empty) hears what it does
-  void setup_particles(const std::function<void(const std::string&)>& stage = {});
+  void setup_particles(const std::function<void(const std::string&)>& stage = {},
+                       const std::function<void()>& poll = {});
   void step();             // one time step of the current phase (the schedule once)
   int64_t confine();       // steps until prepared, capped by prepare.max_steps (RunError beyond)
   void begin_shear();      // glue layers, start plates
@@ -59,6 +60,7 @@ class Simulation {
   std::map<std::string, double> timings() const;
   int interrupted() const { return interrupted_; }  // the signal that stopped the last run(), or 0
   std::string interruption() const;                 // "interrupted by SIGINT at shear step 1200 (strain 0.5)"
+  bool state_saved() const { return !interrupted_in_setup_; }  // false: stopped while placing the packing
 
   // A run driven piece by piece (the Python module, tools/python/densus_module.cpp; ecs/simulation_script.cpp).
   // prepare_shear() brings a new simulation to the state run()'s shear loop starts from: the particles, the
@@ -90,6 +92,7 @@ class Simulation {
   std::size_t checked_rows_ = 0;  // observation rows the stopping rule has seen
   std::string stop_reason_;       // "target_mu_err", "strain" or "steps" once done
   int interrupted_ = 0;           // SIGINT or SIGTERM, once the run stopped on one
+  bool interrupted_in_setup_ = false;  // before the run file existed: nothing to continue from
   std::map<int, double> thread_trial_;  // seconds per step of each thread count tried (auto thread count)
   int thread_choice_ = 0;                // the count the trial chose (0: no trial)
   bool threads_measured_ = false;        // the run measured its thread count (a trial started)

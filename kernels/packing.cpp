@@ -16,7 +16,7 @@ std::vector<double> random_radii(uint64_t seed, std::size_t n, double rmin, doub
 }
 
 std::vector<Vec3> random_loose_packing(uint64_t seed, const std::vector<double>& radii, const Box& box, double y0,
-                                       double y1) {
+                                       double y1, const std::function<void()>& poll) {
   const std::size_t n = radii.size();
   const double rmax = *std::max_element(radii.begin(), radii.end());
   const double cell = 2 * rmax;
@@ -32,7 +32,9 @@ std::vector<Vec3> random_loose_packing(uint64_t seed, const std::vector<double>&
 
   SplitMix64 rng(seed * 2 + 2);
   std::vector<Vec3> pos(n);
+  std::size_t done = 0;
   for (std::size_t k : order) {
+    if (poll && (++done & 4095) == 0) poll();
     const double r = radii[k];
     bool placed = false;
     for (int attempt = 0; attempt < 200000 && !placed; ++attempt) {

@@ -1,6 +1,7 @@
 // Seeded, reproducible random loose packing of polydisperse spheres (random sequential addition,
 // largest first) in the box [0, Lx) x [y0, y1] x [0, Lz), periodic in x and z.
 #pragma once
+#include <functional>
 #include <cstdint>
 #include <vector>
 
@@ -24,8 +25,9 @@ struct SplitMix64 {
 
 std::vector<double> random_radii(uint64_t seed, std::size_t n, double rmin, double rmax);
 
-// Places the spheres without overlap; throws std::runtime_error if the box is too full.
+// Places the spheres without overlap; throws std::runtime_error if the box is too full. `poll` (may be empty)
+// is called after every 4096 spheres placed: a caller stops a long placement by throwing from it.
 std::vector<Vec3> random_loose_packing(uint64_t seed, const std::vector<double>& radii, const Box& box, double y0,
-                                       double y1);
+                                       double y1, const std::function<void()>& poll = {});
 
 }  // namespace densus

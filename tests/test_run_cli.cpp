@@ -337,6 +337,29 @@ TEST(RunCli, SigtermInThePreparationAndASecondSignal) {
   fs::remove_all(d);
 }
 
+// Ctrl-C while a large packing is placed (10^6 spheres take minutes): the placement stops at once, exit 130,
+// summary.json says the run was interrupted while the packing was placed, no run.h5 is left behind, and the
+// line said names that there is nothing to continue from.
+TEST(RunCli, SigintStopsThePlacementOfALargePacking) {
+  const fs::path d = scratch("sigint_setup");
+  std::ofstream(d / "scene.toml") << "[particles]\ncount = 1000000\nseed = 3\n";
+  const fs::path a = d / "A";
+  Child run({"run", (d / "scene.toml").string(), "--out", a.string()});
+  ASSERT_GT(run.pid, 0);
+  ASSERT_TRUE(run.wait_for("1000000 spheres")) << run.output;  // the first line: what it will do
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // placing by now (about 270 s in all)
+  ASSERT_EQ(kill(run.pid, SIGINT), 0);
+  const int st = run.wait();
+  ASSERT_TRUE(WIFEXITED(st)) << "killed by signal " << WTERMSIG(st) << "\n" << run.output;
+  EXPECT_EQ(WEXITSTATUS(st), 130) << run.output;
+  const auto j = summary(a);
+  EXPECT_EQ(j["status"], "interrupted");
+  EXPECT_EQ(j["error"], "interrupted by SIGINT while the packing was placed") << j["error"];
+  EXPECT_FALSE(fs::exists(a / "run.h5"));
+  EXPECT_NE(run.output.find("nothing was saved to continue from"), std::string::npos) << run.output;
+  fs::remove_all(d);
+}
+
 // The wall-clock rule for restart states between snapshots: a tenth of the elapsed time, at least half a
 // second, at least 20 times the last write's cost.
 TEST(RunCli, RestartStateIsDueAfterATenthOfTheElapsedTime) {

@@ -331,7 +331,11 @@ int main(int argc, char** argv) {
     Simulation sim(scene, opt);
     announce_run(scene, sim, opt, force);
     sim.run();
-    if (const int sig = sim.interrupted()) {
+    if (const int sig = sim.interrupted(); sig && !sim.state_saved()) {
+      std::fprintf(stderr, "densus: %s; nothing was saved to continue from (summary.json says so)\n",
+                   sim.interruption().c_str());
+      return 128 + sig;
+    } else if (sig) {
       // Said even with --quiet: the one line that tells how to go on. Exit 128 + signal, as a shell reports it.
       std::fprintf(stderr, "densus: %s; state saved in %s/restart.h5. Continue with: densus run --restart %s --out %s\n",
                    sim.interruption().c_str(), opt.out_dir.c_str(), opt.out_dir.c_str(),
