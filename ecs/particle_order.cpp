@@ -121,16 +121,7 @@ std::vector<uint32_t> space_order(const World& w, double cell) {
 
 void reorder_world(World& w, std::span<const uint32_t> order) {
   Particles& p = w.p;
-  permute(order, p.pos);
-  permute(order, p.vel);
-  permute(order, p.omega);
-  permute(order, p.force);
-  permute(order, p.torque);
-  permute(order, p.radius);
-  permute(order, p.mass);
-  permute(order, p.inertia);
-  permute(order, p.id);
-  permute(order, p.body);
+  p.for_each_field([&](const ParticleFieldInfo&, auto& v) { permute(order, v); });
   for (int s = 0; s < 2; ++s) {
     permute(order, w.walls.spring[s]);
     permute(order, w.walls.force[s]);

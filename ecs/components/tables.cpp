@@ -10,16 +10,16 @@
 namespace densus {
 
 void Particles::resize(std::size_t n) {
-  pos.resize(n);
-  vel.resize(n);
-  omega.resize(n);
-  force.resize(n);
-  torque.resize(n);
-  radius.resize(n);
-  mass.resize(n);
-  inertia.resize(n);
-  id.resize(n);
-  body.resize(n);
+  for_each_field([n](const ParticleFieldInfo&, auto& v) { v.resize(n); });
+}
+
+const std::vector<ParticleFieldInfo>& particle_fields() {
+  static const std::vector<ParticleFieldInfo> table = [] {
+    std::vector<ParticleFieldInfo> t;
+    Particles{}.for_each_field([&](const ParticleFieldInfo& f, const auto&) { t.push_back(f); });
+    return t;
+  }();
+  return table;
 }
 
 void Particles::add(const Vec3& p, double r, double density, int64_t ident) {

@@ -150,16 +150,11 @@ RestartData load_restart(const std::string& arg, World& w) {
     w.plates[k] = Plate{v[0], {v[1], v[2], v[3]}, v[4], {v[5], v[6], v[7]}};
   }
   Particles& p = w.p;
-  p.pos = read_vec3(r.id(), "pos");
-  p.vel = read_vec3(r.id(), "vel");
-  p.omega = read_vec3(r.id(), "omega");
-  p.force = read_vec3(r.id(), "force");
-  p.torque = read_vec3(r.id(), "torque");
-  p.radius = h5::read_double(r.id(), "radius");
-  p.mass = h5::read_double(r.id(), "mass");
-  p.inertia = h5::read_double(r.id(), "inertia");
-  p.id = read_ints<int64_t>(r.id(), "id");
-  p.body = read_ints<uint8_t>(r.id(), "body");
+  // the fields of ecs/components/particle_fields.hpp, each as many as the positions
+  const std::size_t n = read_vec3(r.id(), "pos").size();
+  p.for_each_field([&](const ParticleFieldInfo& f, auto& v) {
+    v = read_field<typename std::remove_reference_t<decltype(v)>::value_type>(r.id(), f.name, n);
+  });
   w.ref_pos = read_vec3(r.id(), "ref_pos");
   Pairs& q = w.pairs;
   q.i = read_ints<uint32_t>(r.id(), "pair_i");

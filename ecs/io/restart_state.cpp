@@ -4,6 +4,7 @@
 #include <string>
 
 #include "ecs/components/pairs.hpp"
+#include "ecs/components/particles.hpp"
 
 namespace densus {
 
@@ -21,16 +22,6 @@ const std::vector<StateComponent>& restart_state() {
         {"box", {"Lx", "Lz"}},
         {"box.lees_edwards", {"lees_edwards"}, sheared},  // L_y, image offset and speed, and the reference box
         {"plates", {"plates"}},
-        {"particles.pos", {"pos"}},
-        {"particles.vel", {"vel"}},
-        {"particles.omega", {"omega"}},
-        {"particles.radius", {"radius"}},
-        {"particles.mass", {"mass"}},
-        {"particles.inertia", {"inertia"}},
-        {"particles.id", {"id"}},
-        {"particles.body", {"body"}},
-        {"particles.force", {"force"}},  // last step's totals (the implicit lubrication's warm start)
-        {"particles.torque", {"torque"}},
         // the last neighbour build: the Verlet test's reference positions, its step and strain, the build count
         {"neighbours.reference", {"ref_pos", "ref_step", "ref_strain", "neighbour_builds"}},
         {"walls.spring", {"wall_spring0", "wall_spring1"}},
@@ -45,7 +36,11 @@ const std::vector<StateComponent>& restart_state() {
         {"fluid.next_network", {"flow_next_pos", "flow_next_y_bottom", "flow_next_y_top", "flow_next_step"},
          lagged_fluid, true},
     };
-    static std::deque<std::string> names;  // storage of the pair fields' names (a deque never moves them)
+    static std::deque<std::string> names;  // storage of the fields' names (a deque never moves them)
+    for (const ParticleFieldInfo& f : particle_fields()) {  // ecs/components/particle_fields.hpp: all state
+      names.push_back(std::string("particles.") + f.name);
+      t.push_back({names.back(), {f.name}});
+    }
     for (const PairFieldInfo& f : pair_fields())
       if (f.restart) {
         names.push_back(std::string("pairs.") + f.name);

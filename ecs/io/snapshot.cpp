@@ -229,16 +229,8 @@ void RunFile::write_state(const World& w) {
     const double le[8] = {a.Ly, a.le_offset, a.le_speed, b.Lx, b.Lz, b.Ly, b.le_offset, b.le_speed};
     h5::write(r.id(), "lees_edwards", {8}, le);
   }
-  write_vec3(r.id(), "pos", p.pos);
-  write_vec3(r.id(), "vel", p.vel);
-  write_vec3(r.id(), "omega", p.omega);
-  write_vec3(r.id(), "force", p.force);
-  write_vec3(r.id(), "torque", p.torque);
-  h5::write(r.id(), "radius", {n}, p.radius.data());
-  h5::write(r.id(), "mass", {n}, p.mass.data());
-  h5::write(r.id(), "inertia", {n}, p.inertia.data());
-  write_ints(r.id(), "id", p.id);
-  write_ints(r.id(), "body", p.body);
+  // the fields of ecs/components/particle_fields.hpp, under their names
+  p.for_each_field([&](const ParticleFieldInfo& f, const auto& v) { write_field(r.id(), f.name, v, 1); });
   write_vec3(r.id(), "ref_pos", w.ref_pos);
   const Pairs& q = w.pairs;
   write_ints(r.id(), "pair_i", q.i);

@@ -236,16 +236,8 @@ class PySimulation {
   py::dict particles(const py::object& self) {
     Particles& p = world().p;
     py::dict d;
-    d["position"] = view(p.pos, self);
-    d["velocity"] = view(p.vel, self);
-    d["angular_velocity"] = view(p.omega, self);
-    d["force"] = view(p.force, self);
-    d["torque"] = view(p.torque, self);
-    d["radius"] = view(p.radius, self);
-    d["mass"] = view(p.mass, self);
-    d["inertia"] = view(p.inertia, self);
-    d["id"] = view(p.id, self);
-    d["body"] = view(p.body, self);
+    // every field of ecs/components/particle_fields.hpp, under its public name
+    p.for_each_field([&](const ParticleFieldInfo& f, auto& v) { d[f.public_name] = view(v, self); });
     return d;
   }
 
