@@ -123,6 +123,12 @@ TEST(LargeRun, RunSaysWhatItWillDoFirstAndTheEstimateIsWithinTwiceThePeakMemory)
   const nlohmann::json j = nlohmann::json::parse(in);
   ASSERT_TRUE(j.contains("peak_rss_bytes") && j["peak_rss_bytes"].is_number()) << j.dump();
   const double peak = j["peak_rss_bytes"].get<double>();
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  // The sanitizer's shadow memory and quarantine are most of the peak here (475 MB against 27 MB seen):
+  // the estimate is of the Release process.
+  fs::remove_all(d);
+  GTEST_SKIP() << "peak RSS of a sanitizer build (" << peak << " B) is not the estimate's";
+#endif
   EXPECT_GT(estimate, 0.5 * peak) << "estimate " << estimate << " B, peak " << peak << " B";
   EXPECT_LT(estimate, 2.0 * peak) << "estimate " << estimate << " B, peak " << peak << " B";
   fs::remove_all(d);
