@@ -51,10 +51,12 @@ inline constexpr double kPoresPerSphere = 6, kThroatsPerSphere = 12, kFactorFill
 // sum (vector capacity, the rebuild's second pair table, the reorder's and the snapshot's copies, kernel
 // scratch), fitted to the peak RSS of dry runs of 2e5 and 1e6 spheres (1.72-1.74; 2.4 at N = 27 000, where the
 // observables and the frames weigh more), and per sphere of a kept regular triangulation (CGAL cells and
-// vertices with the periodic images) and of a pore network (pores, throats, the matrix). The coupled run's peak
-// at N = 1000 is 1.6 times this estimate (bench/results/reliability.md, "Large requests").
+// vertices with the periodic images) and of a pore network (pores, throats, the matrix, the solver's and the
+// lagged build's copies). A coupled process also holds a fixed part (CHOLMOD, METIS and BLAS workspaces, the
+// build thread). The coupled figures are fitted to the peak RSS of scenes/shear_pfv.toml at N = 1000 (83.5 MB
+// at strain 3) and N = 8000 (448 MB, 400 shear steps): bench/results/reliability.md, "Large requests".
 inline constexpr double kBaseBytes = 25e6, kComponentOverhead = 1.75, kMeshBytesPerSphere = 1500,
-                        kNetworkBytesPerSphere = 3000;
+                        kNetworkBytesPerSphere = 10600, kCoupledBaseBytes = 22e6;
 
 namespace estimate_detail {
 template <class V>
@@ -159,6 +161,7 @@ inline RunEstimate estimate_run(const Settings& s, std::size_t n, int64_t prepar
     // the factor in use and, with lagged builds, the next one being factorised beside it
     e.factor_bytes = (s.flow_rebuild_lag > 0 ? 2 : 1) * kFactorPadding * kFactorFill * std::pow(pores, 4.0 / 3.0) * 12;
   }
+  if (s.fluid_coupling) e.network_bytes += kCoupledBaseBytes;
   e.bytes = kBaseBytes + e.component_bytes + e.mesh_bytes + e.network_bytes + e.factor_bytes;
 
   e.prepare_steps = prepare_steps;
