@@ -138,6 +138,16 @@ struct Child {
     }
     return true;
   }
+  // SIGINT `after` its stderr shows `ready`; true when it then exited with 130 (128 + SIGINT), as a shell says.
+  // The wait status and the whole output are kept for the messages.
+  bool interrupted_after(const std::string& ready, std::chrono::milliseconds after) {
+    if (pid <= 0 || !wait_for(ready)) return false;
+    std::this_thread::sleep_for(after);
+    if (kill(pid, SIGINT) != 0) return false;
+    status = wait();
+    return WIFEXITED(status) && WEXITSTATUS(status) == 130;
+  }
+  int status = 0;
   int wait() {  // the wait status; the rest of the output is read first
     char buf[4096];
     for (ssize_t n; (n = read(err, buf, sizeof buf)) > 0;) output.append(buf, std::size_t(n));
@@ -231,13 +241,9 @@ TEST(RunCli, SigintStopsCleanlyAndTheStateContinuesExactly) {
   std::ofstream(d / "scene.toml") << dry_scene;
   const fs::path a = d / "A";
   Child run({"run", (d / "scene.toml").string(), "--out", a.string(), "--threads", "2", "--set", "run.steps=100000000"});
-  ASSERT_GT(run.pid, 0);
-  ASSERT_TRUE(run.wait_for("prepared in")) << run.output;
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // shearing by now
-  ASSERT_EQ(kill(run.pid, SIGINT), 0);
-  const int st = run.wait();
-  ASSERT_TRUE(WIFEXITED(st)) << "killed by signal " << WTERMSIG(st) << "\n" << run.output;
-  EXPECT_EQ(WEXITSTATUS(st), 130) << run.output;
+  // 300 ms after the preparation: shearing by now
+  ASSERT_TRUE(run.interrupted_after("prepared in", std::chrono::milliseconds(300)))
+      << "wait status " << run.status << "\n" << run.output;
 
   const auto j = summary(a);
   EXPECT_EQ(j["status"], "interrupted");
@@ -345,13 +351,9 @@ TEST(RunCli, SigintStopsThePlacementOfALargePacking) {
   std::ofstream(d / "scene.toml") << "[particles]\ncount = 1000000\nseed = 3\n";
   const fs::path a = d / "A";
   Child run({"run", (d / "scene.toml").string(), "--out", a.string()});
-  ASSERT_GT(run.pid, 0);
-  ASSERT_TRUE(run.wait_for("1000000 spheres")) << run.output;  // the first line: what it will do
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // placing by now (about 270 s in all)
-  ASSERT_EQ(kill(run.pid, SIGINT), 0);
-  const int st = run.wait();
-  ASSERT_TRUE(WIFEXITED(st)) << "killed by signal " << WTERMSIG(st) << "\n" << run.output;
-  EXPECT_EQ(WEXITSTATUS(st), 130) << run.output;
+  // 1.5 s after the first line (what it will do): placing by now (about 270 s in all)
+  ASSERT_TRUE(run.interrupted_after("1000000 spheres", std::chrono::milliseconds(1500)))
+      << "wait status " << run.status << "\n" << run.output;
   const auto j = summary(a);
   EXPECT_EQ(j["status"], "interrupted");
   EXPECT_EQ(j["error"], "interrupted by SIGINT while the packing was placed") << j["error"];
