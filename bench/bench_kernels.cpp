@@ -159,11 +159,12 @@ void BM_NeighbourRebuild(benchmark::State& state) {
   Threads t(state);
   Simulation& sim = sheared(int(state.range(0)), false);
   const World& base = sim.world();
+  RunRecord rec;
   for (auto _ : state) {
     state.PauseTiming();
     World w = base;
     state.ResumeTiming();
-    rebuild_neighbours(sim.settings(), w);
+    rebuild_neighbours(sim.settings(), w, rec);
     benchmark::DoNotOptimize(w.pairs.i.data());
   }
   report(state, double(base.p.size()), "particle", 0);

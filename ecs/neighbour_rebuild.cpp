@@ -35,7 +35,7 @@ void plate_normal_motion(const World& w, AffineMotion& a) {
 }
 }  // namespace
 
-void rebuild_neighbours(const Settings& set, World& w) {
+void rebuild_neighbours(const Settings& set, World& w, RunRecord& rec) {
   // A kept network (fluid.rebuild = "edges") is rebuilt only when its own criterion says so; the pair
   // list is rebuilt alone otherwise, with the kept mesh's edges (and without reordering: the mesh holds the
   // particle indices). With a lag, a due network is started here and adopted fluid.rebuild_lag steps later.
@@ -59,9 +59,9 @@ void rebuild_neighbours(const Settings& set, World& w) {
     const auto t0 = std::chrono::steady_clock::now();
     TriangulationEdges tri;
     if (set.fluid_coupling) {  // one kept triangulation serves the pores and the lubrication edges
-      if (act == NetworkAction::build) rebuild_pore_flow(set, w);
+      if (act == NetworkAction::build) rebuild_pore_flow(set, w, rec);
       if (act == NetworkAction::start) start_pore_flow(set, w);
-      if (act == NetworkAction::adopt) adopt_pore_flow(set, w);
+      if (act == NetworkAction::adopt) adopt_pore_flow(set, w, rec);
       if (set.triangulation) tri = mesh_edges(w.fluid.flow->mesh());
     } else {
       if (!w.mesh) w.mesh = std::make_shared<Triangulation>();
@@ -69,8 +69,8 @@ void rebuild_neighbours(const Settings& set, World& w) {
       tri = mesh_edges(w.mesh->mesh());
     }
     if (set.triangulation) merge_pair_lists(cand.i, cand.j, tri.i, tri.j, edge);
-    w.triangulation_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (act == NetworkAction::build || act == NetworkAction::adopt) ++w.triangulation_builds;
+    rec.triangulation_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (act == NetworkAction::build || act == NetworkAction::adopt) ++rec.triangulation_builds;
   }
   w.pairs.lubricated = set.lubrication;
   rebuild_pairs(w.pairs, std::move(cand.i), std::move(cand.j));

@@ -1,5 +1,6 @@
 // The rebuild policy of the pair list (and of the kept triangulation: lubrication edges, pore network).
 #pragma once
+#include "ecs/run_record.hpp"
 #include "ecs/settings.hpp"
 #include "ecs/world.hpp"
 
@@ -9,7 +10,7 @@ namespace densus {
 double pair_range(const Settings& set);
 // New pair list (cell list, plus the triangulation edges under shear when lubrication uses them),
 // carrying the persisting pair state; rebuilds the CSR index and the reference positions.
-void rebuild_neighbours(const Settings& set, World& w);
+void rebuild_neighbours(const Settings& set, World& w, RunRecord& rec);  // rec: builds and their clock
 // The pore network's own rebuild policy, which this one calls: ecs/pore_flow_build.hpp.
 // Whether the list may have gone stale (Verlet skin test, affine part removed under shear).
 bool rebuild_due(const Settings& set, const World& w);

@@ -79,13 +79,14 @@ void update_pore_vertices(World& w) {
 }
 
 // What every network build is checked for, when it is put to use.
-void use_build(const Settings& set, World& w) {
+void use_build(const Settings& set, World& w, RunRecord& rec) {
   Fluid& f = w.fluid;
+  RunRecord::Flow& rf = rec.flow;
   const FlowBuildReport& r = f.flow->report();
-  f.seconds_triangulation += r.seconds_triangulation;
-  f.seconds_network += r.seconds_network;
-  f.seconds_factorisation += r.seconds_factorisation;
-  ++f.builds;
+  rf.seconds_triangulation += r.seconds_triangulation;
+  rf.seconds_network += r.seconds_network;
+  rf.seconds_factorisation += r.seconds_factorisation;
+  ++rf.builds;
   // The factorisation (flow/pressure_solver.hpp). None succeeded: no pressure can be trusted. Accepted only
   // by the fallbacks (LDLt, then a diagonal shift): the matrix was singular or nearly so (a part of the
   // network without an imposed pressure, throats closed to zero); counted and said, and the pore_flow
@@ -100,10 +101,10 @@ void use_build(const Settings& set, World& w) {
                    "trusted. A part of the network has no imposed pressure or its throats are closed: check "
                    "fluid.top / fluid.bottom, or raise fluid.conductance_floor");
   if (s.failed_row >= 0) {
-    ++f.fallback_factorisations;
-    if (f.first_fallback_step < 0) f.first_fallback_step = w.step;
-    f.worst_relative_shift = std::max(f.worst_relative_shift, s.relative_shift);
-    if (f.fallback_factorisations <= 3)
+    ++rf.fallback_factorisations;
+    if (rf.first_fallback_step < 0) rf.first_fallback_step = w.step;
+    rf.worst_relative_shift = std::max(rf.worst_relative_shift, s.relative_shift);
+    if (rf.fallback_factorisations <= 3)
       std::fprintf(stderr,
                    "densus: warning: %s was not positive definite (first failure at unknown %lld); accepted as %s "
                    "with a relative diagonal shift of %.3g; every solve on it is checked\n",
@@ -170,7 +171,8 @@ NetworkAction network_action(const Settings& set, const World& w) {
   return set.flow_rebuild_lag > 0 && f.flow ? NetworkAction::start : NetworkAction::build;
 }
 
-void rebuild_pore_flow(const Settings& set, World& w, const std::vector<Vec3>* build_pos, const double* build_y) {
+void rebuild_pore_flow(const Settings& set, World& w, RunRecord& rec, const std::vector<Vec3>* build_pos,
+                       const double* build_y) {
   // The network follows the particles from the build positions (flow/pore_network.hpp vertex_positions).
   Fluid& f = w.fluid;
   if (!f.flow) f.flow = std::make_shared<PoreFlow>();
@@ -186,7 +188,7 @@ void rebuild_pore_flow(const Settings& set, World& w, const std::vector<Vec3>* b
   const IdInputs in = id_inputs(w, f.build_pos);
   f.flow->rebuild(w.box, in.pos, in.radius, f.build_y[0], f.build_y[1], flow_params(set));
   to_current_order(w);
-  use_build(set, w);
+  use_build(set, w, rec);
 }
 
 void start_pore_flow(const Settings& set, World& w) {
@@ -199,27 +201,27 @@ void start_pore_flow(const Settings& set, World& w) {
   start(set, w);
 }
 
-void adopt_pore_flow(const Settings& set, World& w) {
+void adopt_pore_flow(const Settings& set, World& w, RunRecord& rec) {
   Fluid& f = w.fluid;
   const auto t0 = std::chrono::steady_clock::now();
   f.flow->adopt_rebuild();
-  f.seconds_wait += since(t0);
+  rec.flow.seconds_wait += since(t0);
   to_current_order(w);
   f.build_pos.swap(f.next_pos);
   f.build_y[0] = f.next_y[0];
   f.build_y[1] = f.next_y[1];
   f.next_pos.clear();
   f.next_step = -1;
-  use_build(set, w);
+  use_build(set, w, rec);
 }
 
-void restore_pore_flow(const Settings& set, World& w) {
+void restore_pore_flow(const Settings& set, World& w, RunRecord& rec) {
   Fluid& f = w.fluid;
   if (f.flow || !set.fluid_coupling || w.phase != Phase::shear) return;
   if (f.build_pos.size() == w.p.size())
-    rebuild_pore_flow(set, w, &f.build_pos, f.build_y);
+    rebuild_pore_flow(set, w, rec, &f.build_pos, f.build_y);
   else
-    rebuild_pore_flow(set, w);
+    rebuild_pore_flow(set, w, rec);
   if (f.next_step >= 0 && f.next_pos.size() == w.p.size()) start(set, w);
 }
 

@@ -3,6 +3,7 @@
 // positions on the run's other thread and adopted a fixed number of steps later), and what every build is
 // checked for (the factorisation, the explicit drag's stiffness).
 #pragma once
+#include "ecs/run_record.hpp"
 #include "ecs/settings.hpp"
 #include "ecs/world.hpp"
 
@@ -21,15 +22,15 @@ NetworkAction network_action(const Settings& set, const World& w);
 
 // The DEM-PFV pore network (fluid.coupling) from the current positions and plates, or from given build
 // inputs (a restart rebuilds the network it saved); accumulates the build timings in w.fluid.
-void rebuild_pore_flow(const Settings& set, World& w, const std::vector<Vec3>* build_pos = nullptr,
+void rebuild_pore_flow(const Settings& set, World& w, RunRecord& rec, const std::vector<Vec3>* build_pos = nullptr,
                        const double* build_y = nullptr);
 // A lagged build from the current positions, adopted at step + fluid.rebuild_lag.
 void start_pore_flow(const Settings& set, World& w);
 // The lagged build replaces the current network (waiting for it if its thread has not finished).
-void adopt_pore_flow(const Settings& set, World& w);
+void adopt_pore_flow(const Settings& set, World& w, RunRecord& rec);
 // A restart keeps the network's build inputs (and those of a lagged build under way), not the network:
 // rebuild it from them (same mesh, same factor) if it is missing in the shear phase of a coupled run.
 // Called before the rebuild test.
-void restore_pore_flow(const Settings& set, World& w);
+void restore_pore_flow(const Settings& set, World& w, RunRecord& rec);
 
 }  // namespace densus

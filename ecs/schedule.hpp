@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "ecs/settings.hpp"
+#include "ecs/run_record.hpp"
 #include "ecs/workspace.hpp"
 #include "ecs/world.hpp"
 
@@ -19,11 +20,12 @@ namespace densus {
 class RunFile;
 
 // What a system runs on: the world (the state and the step's components), the settings, the systems' scratch
-// (ecs/workspace.hpp) and the run file (null outside a run).
+// (ecs/workspace.hpp), the run's record (counts and clocks) and the run file (null outside a run).
 struct Context {
   World& world;
   const Settings& settings;
   Workspace& work;
+  RunRecord& record;  // what the run counts and times (ecs/run_record.hpp)
   RunFile* out = nullptr;
 };
 

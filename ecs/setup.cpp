@@ -178,7 +178,7 @@ std::string not_at_rest(const Settings& set, const World& w) {
   return b;
 }
 
-void begin_shear(const Settings& set, World& w) {
+void begin_shear(const Settings& set, World& w, RunRecord& rec) {
   double glued[2] = {0, 0};
   if (!set.lees_edwards)  // the Lees-Edwards cell has no walls to glue to
     glue_layers(w.p.pos, w.p.radius, w.p.mass, w.plates, set.contact.roughness, set.glue_gap, w.p.body, glued);
@@ -207,7 +207,7 @@ void begin_shear(const Settings& set, World& w) {
   w.step = 0;
   w.strain = 0;
   for (auto& s : w.walls.spring) std::fill(s.begin(), s.end(), Vec3{});
-  if (meshed(set)) rebuild_neighbours(set, w);  // the lubrication edges and the pores, first built now
+  if (meshed(set)) rebuild_neighbours(set, w, rec);  // the lubrication edges and the pores, first built now
 }
 
 int64_t confine(const Settings& set, World& w, const std::function<void()>& step,

@@ -5,6 +5,7 @@
 #include <functional>
 #include <string>
 
+#include "ecs/run_record.hpp"
 #include "ecs/settings.hpp"
 #include "ecs/world.hpp"
 
@@ -47,6 +48,6 @@ std::string not_at_rest(const Settings& set, const World& w);
 int64_t confine(const Settings& set, World& w, const std::function<void()>& step,
                 const std::function<void()>& progress = {});
 // Glues the first layers to the plates, starts the plates and the initial profile, enters the shear phase.
-void begin_shear(const Settings& set, World& w);
+void begin_shear(const Settings& set, World& w, RunRecord& rec);
 
 }  // namespace densus

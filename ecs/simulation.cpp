@@ -49,7 +49,7 @@ void Simulation::setup_particles(const std::function<void(const std::string&)>& 
 }
 
 void Simulation::step() {
-  Context c{w_, set_, work_, out_.get()};
+  Context c{w_, set_, work_, record_, out_.get()};
   sched_.run_once(c);
 }
 
@@ -57,7 +57,7 @@ int64_t Simulation::confine() {
   return densus::confine(set_, w_, [this] { step(); });
 }
 
-void Simulation::begin_shear() { densus::begin_shear(set_, w_); }
+void Simulation::begin_shear() { densus::begin_shear(set_, w_, record_); }
 
 bool Simulation::prepared() const { return densus::prepared(set_, w_); }
 
@@ -128,9 +128,9 @@ SteadyState Simulation::mu_steady_state() const {
 
 std::map<std::string, double> Simulation::timings() const {
   std::map<std::string, double> t = sched_.seconds();
-  if (meshed(set_)) t["triangulation"] = w_.triangulation_seconds;  // part of "neighbours"
+  if (meshed(set_)) t["triangulation"] = record_.triangulation_seconds;  // part of "neighbours"
   if (set_.fluid_coupling) {  // the DEM-PFV split: network builds (inside "neighbours"), solve and forces
-    const Fluid& f = w_.fluid;
+    const RunRecord::Flow& f = record_.flow;
     t["flow_triangulation"] = f.seconds_triangulation;
     t["flow_network"] = f.seconds_network;
     t["flow_factorisation"] = f.seconds_factorisation;
@@ -172,6 +172,8 @@ void Simulation::run() {
   try {
     if (!opt_.restart.empty()) {
       RestartData restart = load_restart(opt_.restart, w_);
+      record_ = RunRecord{};
+      record_.flow.builds_from_strain = w_.strain;  // a continued run counts its builds anew
       derive_from_particles(scene_, w_.p, set_);
       sched_ = Schedule::build(set_);
       if (w_.phase == Phase::shear && restart.dt != set_.dt)
@@ -233,7 +235,7 @@ void Simulation::run() {
       state_cost = std::chrono::duration<double>(last_state - now).count();
     };
 
-    Context ctx{w_, set_, work_, out_.get()};
+    Context ctx{w_, set_, work_, record_, out_.get()};
     if (w_.phase == Phase::prepare) {
       if (set_.prepare) {
         progress.expect_prepare_steps(
@@ -252,8 +254,8 @@ void Simulation::run() {
         progress.prepare_done(w_);
       }
       // Counters cover the shear phase, including the build begin_shear makes.
-      w_.triangulation_seconds = 0;
-      w_.triangulation_builds = 0;
+      record_.triangulation_seconds = 0;
+      record_.triangulation_builds = 0;
       w_.neighbour_builds = 0;
       begin_shear();
       sched_.reset_timers();
@@ -318,8 +320,8 @@ void Simulation::run() {
       std::fprintf(stderr, "%sneighbour builds %ld (%.2f per 1000 steps)", sched_.table(shear_wall).c_str(),
                    long(w_.neighbour_builds), double(w_.neighbour_builds) * per1000);
       if (set_.triangulation)
-        std::fprintf(stderr, ", triangulation builds %ld (%.2f per 1000 steps)", long(w_.triangulation_builds),
-                     double(w_.triangulation_builds) * per1000);
+        std::fprintf(stderr, ", triangulation builds %ld (%.2f per 1000 steps)", long(record_.triangulation_builds),
+                     double(record_.triangulation_builds) * per1000);
       std::fprintf(stderr, ", pairs per particle %.2f\n", double(w_.pairs.size()) / double(std::max<std::size_t>(1, w_.p.size())));
     }
   } catch (const Interrupted&) {
@@ -408,14 +410,14 @@ SteadyVerdict Simulation::write_summary(const std::string& status, const std::st
   in.threads_measured = threads_measured_;
   in.neighbour_builds = w_.neighbour_builds;
   in.prepare_steps = w_.phase == Phase::shear ? w_.prepare_steps : w_.step;
-  in.triangulation_builds = w_.triangulation_builds;
+  in.triangulation_builds = record_.triangulation_builds;
   in.calls = sched_.calls();
   in.pairs = w_.pairs.size();
-  in.flow_builds = w_.fluid.builds;
-  in.flow_builds_from_strain = w_.fluid.builds_from_strain;
-  in.flow_fallbacks = w_.fluid.fallback_factorisations;
-  in.flow_worst_shift = w_.fluid.worst_relative_shift;
-  in.flow_first_fallback_step = w_.fluid.first_fallback_step;
+  in.flow_builds = record_.flow.builds;
+  in.flow_builds_from_strain = record_.flow.builds_from_strain;
+  in.flow_fallbacks = record_.flow.fallback_factorisations;
+  in.flow_worst_shift = record_.flow.worst_relative_shift;
+  in.flow_first_fallback_step = record_.flow.first_fallback_step;
   in.health = &w_.health;
   in.restart = restart_.get();
   return write_summary_json(opt_.out_dir + "/summary.json", in);

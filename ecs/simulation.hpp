@@ -52,6 +52,7 @@ class Simulation {
   void begin_shear();      // glue layers, start plates
   bool prepared() const;   // at-rest test of the confinement
   World& world() { return w_; }
+  const RunRecord& record() const { return record_; }  // builds, fallbacks, clocks of the last run
   const World& world() const { return w_; }
   const Settings& settings() const { return set_; }
   const Observables& observables() const { return w_.obs; }
@@ -85,6 +86,7 @@ class Simulation {
   Settings set_;
   World w_;
   Workspace work_;  // the systems' scratch (not state)
+  RunRecord record_;  // counts and clocks (not state)
   Schedule sched_;
   std::unique_ptr<class RunFile> out_;
   int64_t shear_steps_ = 0;

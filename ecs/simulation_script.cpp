@@ -15,12 +15,12 @@ void Simulation::prepare_shear() {
   if (w_.phase != Phase::prepare) return;
   if (set_.prepare) confine();
   // as run(): the counters cover the shear phase, including the build begin_shear makes
-  w_.triangulation_seconds = 0;
-  w_.triangulation_builds = 0;
+  record_.triangulation_seconds = 0;
+  record_.triangulation_builds = 0;
   w_.neighbour_builds = 0;
   begin_shear();
   sched_.reset_timers();
-  Context ctx{w_, set_, work_, nullptr};
+  Context ctx{w_, set_, work_, record_, nullptr};
   record_observables(ctx);
 }
 

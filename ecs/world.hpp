@@ -47,19 +47,9 @@ struct Fluid {
   std::vector<Vec3> next_pos;
   double next_y[2] = {0, 0};
   int64_t next_step = -1;
-  // Factorisations accepted only with a diagonal shift (flow/pressure_solver.hpp): how many, the largest
-  // shift relative to the matrix's largest diagonal, and the shear step of the first.
-  int64_t fallback_factorisations = 0;
-  double worst_relative_shift = 0;
-  int64_t first_fallback_step = -1;
-  int64_t builds = 0;                    // network builds in the shear phase
-  double builds_from_strain = 0;         // strain at which `builds` started counting (a restart counts anew)
   // Explicit-coupling stiffness of the last build: max over free spheres of dt |u|^2 / (m sum K) summed over
   // the sphere's pores (the drag rate of a pore closed but for its throats); above ~1 the step is unstable.
   double max_dt_D = 0;
-  double seconds_triangulation = 0, seconds_network = 0, seconds_factorisation = 0, seconds_solve = 0,
-         seconds_forces = 0;
-  double seconds_wait = 0;  // the step waiting for a lagged build still running at its adoption step
 };
 
 // Energy budget of the shear phase (ecs/systems/energy.cpp, kernels/energy.hpp): what the plates put in and
@@ -100,8 +90,6 @@ struct World {
   double time = 0, strain = 0, dt = 0;
   double plate_speed = 0;  // V: plates move at -V/2 and +V/2 in x (shear.rate_control = "rate": reset every step)
   int64_t neighbour_builds = 0;
-  int64_t triangulation_builds = 0;
-  double triangulation_seconds = 0;  // wall time in the triangulation (inside the neighbours system)
   Fluid fluid;
   // The kept regular triangulation of an uncoupled lubricated run (cells, facets, vertex and ghost maps:
   // flow/triangulation.hpp), rebuilt in place at each neighbour rebuild; a coupled run keeps its own

@@ -14,7 +14,9 @@
 
 namespace densus::test {
 
-inline World run(const Scene& s, const std::string& dir, int threads, const std::string& restart = "") {
+// `record`: the run's counts and clocks (builds, fallbacks), when the test wants them.
+inline World run(const Scene& s, const std::string& dir, int threads, const std::string& restart = "",
+                 RunRecord* record = nullptr) {
   std::filesystem::remove_all(dir);
   RunOptions opt;
   opt.out_dir = dir;
@@ -23,6 +25,7 @@ inline World run(const Scene& s, const std::string& dir, int threads, const std:
   opt.restart = restart;
   Simulation sim(s, opt);
   sim.run();
+  if (record) *record = sim.record();
   return sim.world();
 }
 

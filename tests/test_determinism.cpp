@@ -101,13 +101,14 @@ TEST(Determinism, LubricatedTriangulationSameBitsAndExactRestart) {
   };
   const std::string base = scratch_dir("lub");
   const SmallGrains grains;
-  const World one = run(scene("run.steps=800"), base + "_1", 1);
+  RunRecord rec;
+  const World one = run(scene("run.steps=800"), base + "_1", 1, "", &rec);
   SmallGrains::expect_four_chunks(one);
   const World two = run(scene("run.steps=800"), base + "_2", 2);
   expect_identical(one, two);
   const World three = run(scene("run.steps=800"), base + "_3", 3);
   expect_identical(one, three);
-  EXPECT_GE(one.triangulation_builds, 16);  // every 50 steps at least
+  EXPECT_GE(rec.triangulation_builds, 16);  // every 50 steps at least
   run(scene("run.steps=400"), base + "_first", 2);
   Scene cont = load_scene_text(read_scene_toml(base + "_first/run.h5"), "stored");
   cont.set("run.steps=800");
@@ -174,9 +175,10 @@ TEST(Determinism, CoupledPoreFlowSameBitsAndExactRestart) {
   };
   const std::string base = scratch_dir("pfv");
   const SmallGrains grains;
-  const World one = run(scene("run.steps=500"), base + "_1", 1);
+  RunRecord rec;
+  const World one = run(scene("run.steps=500"), base + "_1", 1, "", &rec);
   SmallGrains::expect_four_chunks(one);
-  EXPECT_GE(one.fluid.builds, 7);
+  EXPECT_GE(rec.flow.builds, 7);
   ASSERT_EQ(one.fluid.force.size(), one.p.size());
   double fmax = 0;
   for (const Vec3& f : one.fluid.force) fmax = std::max(fmax, norm(f));

@@ -217,9 +217,10 @@ TEST(PoreFlowCoupling, KeptNetworkRebuildsLessAndRestartsExactly) {
     return s;
   };
   const std::string base = scratch_dir("pfv_kept");
-  const World one = test::run(scene("run.steps=600"), base + "_1", 1);
-  EXPECT_GE(one.fluid.builds, 3);                     // the network did rebuild, on its own criterion
-  EXPECT_LT(one.fluid.builds, one.neighbour_builds);  // and the pair list also alone
+  RunRecord rec;
+  const World one = test::run(scene("run.steps=600"), base + "_1", 1, "", &rec);
+  EXPECT_GE(rec.flow.builds, 3);                     // the network did rebuild, on its own criterion
+  EXPECT_LT(rec.flow.builds, one.neighbour_builds);  // and the pair list also alone
   test::run(scene("run.steps=300"), base + "_first", 1);
   Scene cont = load_scene_text(read_scene_toml(base + "_first/run.h5"), "stored");
   cont.set("run.steps=600");
@@ -248,13 +249,14 @@ TEST(PoreFlowCoupling, LaggedNetworkSameOnAnyThreadsAndRestartsExactly) {
     return s;
   };
   const std::string base = scratch_dir("pfv_lag");
-  const World one = test::run(scene("run.steps=600"), base + "_1", 1);
-  const World two = test::run(scene("run.steps=600"), base + "_2", 2);
-  EXPECT_GE(one.fluid.builds, 3);
+  RunRecord rec1, rec2;
+  const World one = test::run(scene("run.steps=600"), base + "_1", 1, "", &rec1);
+  const World two = test::run(scene("run.steps=600"), base + "_2", 2, "", &rec2);
+  EXPECT_GE(rec1.flow.builds, 3);
   EXPECT_TRUE(test::same_bits(one.p.pos, two.p.pos));
   EXPECT_TRUE(test::same_bits(one.p.vel, two.p.vel));
   EXPECT_TRUE(test::same_bits(one.fluid.pressure, two.fluid.pressure));
-  EXPECT_EQ(one.fluid.builds, two.fluid.builds);
+  EXPECT_EQ(rec1.flow.builds, rec2.flow.builds);
   const World now = test::run(scene("run.steps=600", "fluid.rebuild_lag=0"), base + "_0", 1);
   EXPECT_FALSE(test::same_bits(one.p.pos, now.p.pos));
 

@@ -69,7 +69,8 @@ TEST(Schedule, RunTimesEverySystem) {
   Schedule sched = Schedule::build(s, one);
   World w;
   Workspace work;
-  Context c{w, s, work};
+  RunRecord record;
+  Context c{w, s, work, record};
   for (int k = 0; k < 5; ++k) sched.run_once(c);
   EXPECT_EQ(runs, 5);
   EXPECT_EQ(sched.systems()[0].calls, 5);
@@ -98,7 +99,8 @@ TEST(Schedule, TriggersActOnTheirStepsAndPhases) {
   Schedule sched = Schedule::build(s, all);
   World w;
   Workspace work;
-  Context c{w, s, work};
+  RunRecord record;
+  Context c{w, s, work, record};
   for (int k = 0; k < 6; ++k) sched.run_once(c);  // preparation, steps 1-6
   w.phase = Phase::shear;
   w.step = 0;

@@ -183,7 +183,6 @@ RestartData load_restart(const std::string& arg, World& w) {
     w.walls.gap[k] = h5::read_double(r.id(), "wall_gap" + s);
   }
   w.fluid = Fluid{};
-  w.fluid.builds_from_strain = w.strain;
   if (h5::exists(r.id(), "flow_build_pos")) {
     w.fluid.build_pos = read_vec3(r.id(), "flow_build_pos");
     w.fluid.build_y[0] = h5::attr_double(r.id(), "flow_build_y_bottom");

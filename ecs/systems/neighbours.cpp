@@ -11,8 +11,8 @@ extern const System neighbours{
     {"pairs.list", "pairs.index", {"pairs.edge", lubricated}, {"fluid.network", coupled}},
     always,
     [](Context& c) {
-      restore_pore_flow(c.settings, c.world);  // a coupled restart: the network first (its rebuild test reads it)
-      if (rebuild_due(c.settings, c.world)) rebuild_neighbours(c.settings, c.world);
+      restore_pore_flow(c.settings, c.world, c.record);  // a coupled restart: the network first (its rebuild test reads it)
+      if (rebuild_due(c.settings, c.world)) rebuild_neighbours(c.settings, c.world, c.record);
     },
 };
 

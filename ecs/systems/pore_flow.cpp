@@ -47,7 +47,7 @@ extern const System pore_flow{
     [](Context& c) {
       World& w = c.world;
       Fluid& f = w.fluid;
-      restore_pore_flow(c.settings, w);  // a restart: rebuild the network it saved (same inputs, same mesh and factor)
+      restore_pore_flow(c.settings, w, c.record);  // a restart: rebuild the network it saved (same inputs, same mesh and factor)
       auto t0 = std::chrono::steady_clock::now();
       const Vec3 plate_vel[2] = {w.plates[0].vel, w.plates[1].vel};
       f.flow->solve(w.p.pos, w.p.vel, w.plates[0].y, w.plates[1].y, plate_vel);
@@ -55,12 +55,12 @@ extern const System pore_flow{
         check_solve(w, *f.flow);
       f.pressure.assign(f.flow->pressure().begin(), f.flow->pressure().end());
       f.volume.assign(f.flow->volume().begin(), f.flow->volume().end());
-      f.seconds_solve += since(t0);
+      c.record.flow.seconds_solve += since(t0);
       t0 = std::chrono::steady_clock::now();
       f.force.resize(w.p.size());
       f.flow->forces(f.force, f.plate_force);
       for (std::size_t k = 0; k < w.p.size(); ++k) w.p.force[k] += f.force[k];
-      f.seconds_forces += since(t0);
+      c.record.flow.seconds_forces += since(t0);
     },
     {in_shear},  // the confinement is dry
 };
