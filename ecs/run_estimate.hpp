@@ -252,7 +252,9 @@ inline std::string estimate_text(const RunEstimate& e, const Settings& s, double
   out += buf;
   std::string parts;
   if (e.mesh_bytes > 0) parts += " + triangulation " + human_bytes(e.mesh_bytes);
-  if (e.network_bytes > 0) parts += " + pore network " + human_bytes(e.network_bytes);
+  if (e.network_bytes > 0)
+    parts += " + pore network " + human_bytes(e.network_bytes) + " (with " + human_bytes(kCoupledBaseBytes) +
+             " of solver workspaces)";
   if (e.factor_bytes > 0) parts += " + Cholesky factor " + human_bytes(e.factor_bytes) + " (" +
                                    (s.flow_rebuild_lag > 0 ? "two, " : "") + "~n^(4/3) for n pores)";
   std::snprintf(buf, sizeof buf,

@@ -150,10 +150,12 @@ RestartData load_restart(const std::string& arg, World& w) {
     w.plates[k] = Plate{v[0], {v[1], v[2], v[3]}, v[4], {v[5], v[6], v[7]}};
   }
   Particles& p = w.p;
-  // the fields of ecs/components/particle_fields.hpp, each as many as the positions
-  const std::size_t n = read_vec3(r.id(), "pos").size();
+  // the fields of ecs/components/particle_fields.hpp, each as many as the positions (read first)
+  p.pos = read_vec3(r.id(), "pos");
+  const std::size_t n = p.pos.size();
   p.for_each_field([&](const ParticleFieldInfo& f, auto& v) {
-    v = read_field<typename std::remove_reference_t<decltype(v)>::value_type>(r.id(), f.name, n);
+    if (static_cast<const void*>(&v) != static_cast<const void*>(&p.pos))
+      v = read_field<typename std::remove_reference_t<decltype(v)>::value_type>(r.id(), f.name, n);
   });
   w.ref_pos = read_vec3(r.id(), "ref_pos");
   Pairs& q = w.pairs;
