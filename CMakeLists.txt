@@ -108,6 +108,7 @@ add_library(densus_flow STATIC
   flow/pore_network.cpp
   flow/fluid_forces.cpp
   flow/pressure_solver.cpp
+  flow/factor_solve.cpp
   flow/pore_flow.cpp
 )
 target_include_directories(densus_flow PRIVATE ${CHOLMOD_INCLUDE_DIR})
@@ -238,6 +239,7 @@ if(DENSUS_TESTS)
     tests/test_particle_order.cpp
     tests/test_step_alloc.cpp
     tests/test_large_run.cpp
+    tests/test_factor_solve.cpp
   )
   target_link_libraries(densus_tests PRIVATE densus_core densus_flow GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(densus_tests PRIVATE DENSUS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"

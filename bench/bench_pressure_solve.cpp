@@ -14,8 +14,11 @@
 
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/SparseCore>
+#include <tbb/global_control.h>
+
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <iterator>
 #include <cstdio>
 #include <cstdlib>
@@ -45,6 +48,16 @@ double time_median(int reps, F&& f) {
     const double t0 = cpu();
     f();
     t.push_back(cpu() - t0);
+  }
+  return median(t);
+}
+template <class F>
+double wall_median(int reps, F&& f) {
+  std::vector<double> t;
+  for (int r = 0; r < reps; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   return median(t);
 }
@@ -81,10 +94,18 @@ void run(int n, bool cg_too) {
   const double t_step = time_median(reps, [&] { f.solve(p.pos, v, p.y_bottom, p.y_top, plates); });
   std::vector<double> b(f.rhs().begin(), f.rhs().end());
   if (reps_only_header) {
-    std::printf("N = %d: PoreFlow: %s, nnz(L) %.0f, flops/nnz(L) %.0f, factorisation %.1f ms, solve %.3f ms\n", n,
-                f.report().solver.method.c_str(), f.report().solver.factor_nonzeros,
-                f.report().solver.factor_flops / f.report().solver.factor_nonzeros,
-                1e3 * f.report().seconds_factorisation, 1e3 * t_step);
+    // Wall time of the step's solve on 1 and 2 threads (the factor's sweeps split over subtrees).
+    double wall[2];
+    for (int t = 1; t <= 2; ++t) {
+      tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(t));
+      wall[t - 1] = wall_median(reps, [&] { f.solve(p.pos, v, p.y_bottom, p.y_top, plates); });
+    }
+    const SolverReport& s = f.report().solver;
+    std::printf("N = %d: PoreFlow: %s, nnz(L) %.0f, flops/nnz(L) %.0f, factorisation %.1f ms, solve %.3f ms CPU; "
+                "wall 1 thread %.3f ms, 2 threads %.3f ms (%.2fx; %d tasks, top %.1f %% of L)\n",
+                n, s.method.c_str(), s.factor_nonzeros, s.factor_flops / s.factor_nonzeros,
+                1e3 * f.report().seconds_factorisation, 1e3 * t_step, 1e3 * wall[0], 1e3 * wall[1],
+                wall[0] / wall[1], s.sweep_tasks, 100 * s.sweep_top_share);
     return;
   }
 

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <vector>
 
+#include "flow/factor_solve.hpp"
+
 namespace densus {
 namespace {
 using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
@@ -20,6 +22,7 @@ class Cholmod : public Eigen::CholmodDecomposition<SpMat, Eigen::Lower> {
     if (!L || L->minor >= L->n) return -1;
     return L->Perm ? int64_t(static_cast<const int*>(L->Perm)[L->minor]) : int64_t(L->minor);
   }
+  const cholmod_factor* factor() const { return m_cholmodFactor; }
   const char* kind() const {
     if (!m_cholmodFactor) return "none";
     return m_cholmodFactor->is_super ? "supernodal LLt"
@@ -41,10 +44,34 @@ void single_threaded_blas() {
   (void)done;
 }
 
+// The blocks of an LLt factor (supernodal: one per supernode; simplicial: one per column) for FactorSolve;
+// none for an LDLt factor (its solve stays CHOLMOD's).
+std::vector<FactorBlock> factor_blocks(const cholmod_factor& L) {
+  std::vector<FactorBlock> blocks;
+  if (!L.is_ll || L.xtype != CHOLMOD_REAL || L.itype != CHOLMOD_INT) return blocks;
+  const auto* x = static_cast<const double*>(L.x);
+  if (L.is_super) {
+    const auto* super = static_cast<const int*>(L.super);
+    const auto* pi = static_cast<const int*>(L.pi);
+    const auto* px = static_cast<const int*>(L.px);
+    const auto* s = static_cast<const int*>(L.s);
+    for (std::size_t k = 0; k < L.nsuper; ++k)
+      blocks.push_back({super[k], super[k + 1] - super[k], pi[k + 1] - pi[k], s + pi[k], x + px[k]});
+  } else {
+    const auto* p = static_cast<const int*>(L.p);
+    const auto* i = static_cast<const int*>(L.i);
+    const auto* nz = static_cast<const int*>(L.nz);
+    for (std::size_t j = 0; j < L.n; ++j) blocks.push_back({int32_t(j), 1, nz[j], i + p[j], x + p[j]});
+  }
+  return blocks;
+}
+
 struct PressureSolver::Impl {
   Cholmod llt;
   bool ok = false;
   std::size_t n = 0;
+  FactorSolve sweeps;  // the factor's own sweeps on the run's threads (LLt factors)
+  bool own_sweeps = false;
 };
 
 PressureSolver::PressureSolver() : impl_(std::make_unique<Impl>()) {}
@@ -74,13 +101,13 @@ SolverReport PressureSolver::factorize(std::size_t n, std::span<const int32_t> r
   A.setFromTriplets(t.begin(), t.end());
   auto& f = impl_->llt;
   // The first attempt: nested dissection (METIS) and LLt, so that a matrix that is not positive definite
-  // fails and is reported; simplicial below 400 factorisation flops per nonzero of L, supernodal above
-  // (CHOLMOD's supernodal_switch, default 40). Measured (bench/bench_pressure_solve.cpp; RESULTS, DEM-PFV
-  // solve cost): at N = 1000 (184 flops per nonzero) METIS has 0.69 times AMD's fill and the simplicial
-  // solve of one right-hand side is 1.5 times faster than the supernodal one (no BLAS call per supernode,
-  // no padding) at the same factorisation time; at N = 8000 (753) the simplicial factorisation is 10-14
-  // times slower and its solve no faster (both stream L from memory). A CHOLMOD built without METIS gets its
-  // default orderings (AMD first).
+  // fails and is reported; supernodal (CHOLMOD's default supernodal_switch), whose dense blocks the solve's
+  // own sweeps (flow/factor_solve.hpp) run through Eigen's vector kernels and split over the threads.
+  // Measured (bench/bench_pressure_solve.cpp; bench/results/pore_flow.md, "Cost"): METIS has 0.69 times
+  // AMD's fill at N = 1000; against the simplicial factor, the supernodal one is 1.2 times slower to
+  // factorise at N = 1000 (66 against 54 ms) and faster from N = 3000 (251 against 325 ms; 10-14 times at
+  // N = 8000), and its sweeps are 1.6-2 times faster on one thread (0.33 against 0.52 ms at N = 1000).
+  // A CHOLMOD built without METIS gets its default orderings (AMD first).
   bool metis = true;
   auto attempt = [&](Eigen::CholmodMode mode, double relative_shift, const char* name) {
     const double shift = relative_shift * dmax;
@@ -92,7 +119,6 @@ SolverReport PressureSolver::factorize(std::size_t n, std::span<const int32_t> r
       c.final_super = 1;
     }
     c.final_ll = mode != Eigen::CholmodLDLt;  // a simplicial factor is computed in this form
-    c.supernodal_switch = 400;
     c.nmethods = metis ? 1 : 0;
     c.method[0].ordering = CHOLMOD_METIS;
     c.postorder = 1;
@@ -123,6 +149,18 @@ SolverReport PressureSolver::factorize(std::size_t n, std::span<const int32_t> r
       attempt(Eigen::CholmodSupernodalLLt, s, "shifted LLt");
   }
   impl_->ok = rep.ok;
+  if (rep.ok) {
+    const cholmod_factor& L = *f.factor();
+    std::vector<FactorBlock> blocks = factor_blocks(L);
+    const std::span<const int32_t> perm =
+        L.Perm ? std::span<const int32_t>(static_cast<const int32_t*>(L.Perm), n) : std::span<const int32_t>();
+    impl_->own_sweeps = !blocks.empty() && impl_->sweeps.setup(n, std::move(blocks), perm);
+    if (impl_->own_sweeps) {
+      rep.sweep_tasks = int(impl_->sweeps.tasks());
+      rep.sweep_top_share = impl_->sweeps.top_share();
+      rep.sweep_wide_blocks = int(impl_->sweeps.wide_blocks());
+    }
+  }
   return rep;
 }
 
@@ -132,6 +170,7 @@ void PressureSolver::solve(std::span<const double> b, std::span<double> x) const
     std::fill(x.begin(), x.end(), 0.0);
     return;
   }
+  if (impl_->own_sweeps) return impl_->sweeps.solve(b, x);
   const Eigen::Map<const Eigen::VectorXd> bm(b.data(), n);
   Eigen::Map<Eigen::VectorXd> xm(x.data(), n);
   xm = impl_->llt.solve(bm);

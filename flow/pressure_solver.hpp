@@ -1,6 +1,6 @@
 // The pressure system K p = b of the pore network (paper eq. 4), factorised once per triangulation with
 // CHOLMOD (LLt through Eigen's CholmodSupport, METIS ordering, supernodal or simplicial as CHOLMOD chooses)
-// and back-substituted every step. A matrix that is
+// and back-substituted every step (the factor's sweeps on the run's threads: flow/factor_solve.hpp). A matrix that is
 // not positive definite is reported with the failing unknown and retried (simplicial LDLt, then with a
 // growing diagonal shift); the solver never aborts or hangs. Eigen and CHOLMOD stay inside the .cpp.
 #pragma once
@@ -21,6 +21,9 @@ struct SolverReport {
   double factor_nonzeros = 0;  // nnz(L) of the accepted factorisation (fill-in of the ordering)
   double factor_flops = 0;     // floating-point operations of the factorisation (CHOLMOD's estimate)
   int ordering = -1;           // CHOLMOD ordering used (CHOLMOD_AMD = 2, CHOLMOD_METIS = 3, ...)
+  int sweep_tasks = 0;         // independent subtrees the solve's sweeps run in parallel (flow/factor_solve.hpp; 0: CHOLMOD's serial solve)
+  double sweep_top_share = 1;  // the share of the factor in the tree's top (after the tasks)
+  int sweep_wide_blocks = 0;   // blocks of the top swept by all threads
 };
 
 // Sets the BLAS (found at run time: OpenBLAS or the reference one) to one thread; called before a factorisation.
