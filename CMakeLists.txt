@@ -109,6 +109,7 @@ add_library(densus_flow STATIC
   flow/fluid_forces.cpp
   flow/pressure_solver.cpp
   flow/factor_solve.cpp
+  flow/network_checks.cpp
   flow/pore_flow.cpp
 )
 target_include_directories(densus_flow PRIVATE ${CHOLMOD_INCLUDE_DIR})

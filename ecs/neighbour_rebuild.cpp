@@ -36,19 +36,20 @@ void plate_normal_motion(const World& w, AffineMotion& a) {
 }  // namespace
 
 void rebuild_neighbours(const Settings& set, World& w, RunRecord& rec) {
-  // A kept network (fluid.rebuild = "edges") is rebuilt only when its own criterion says so; the pair
-  // list is rebuilt alone otherwise, with the kept mesh's edges (and without reordering: the mesh holds the
-  // particle indices). With a lag, a due network is started here and adopted fluid.rebuild_lag steps later.
-  const NetworkAction act = network_action(set, w);
-  const bool keep = act == NetworkAction::keep || act == NetworkAction::adopt;
+  // In a coupled shear the pore_network system has acted first (ecs/pore_flow_build.hpp): the pair list
+  // takes the lubrication edges of the network's mesh. A kept network (fluid.rebuild = "edges") that was not
+  // rebuilt or started this step holds the particle indices as they are: no reorder then.
+  const bool coupled = set.fluid_coupling && w.phase == Phase::shear;
+  const bool keep = kept_network(set, w) &&
+                    (w.fluid.action == NetworkAction::keep || w.fluid.action == NetworkAction::adopt);
   // Space-filling-curve order first (cells of one mean diameter), so the new list and the triangulation
-  // are built on the new indices; the old pair state is remapped onto them for the carry-over. A network
-  // kept until a lagged build replaces it is renumbered with the particles.
+  // are built on the new indices; the old pair state is remapped onto them for the carry-over, and the
+  // network renumbered with the particles.
   if (set.reorder && !keep) {
     const std::vector<uint32_t> order = space_order(w, 2 * set.radius_mean);
     if (!order.empty()) {
       reorder_world(w, order);
-      if (act == NetworkAction::start && w.fluid.flow) w.fluid.flow->permute_particles(order);
+      if (coupled) renumber_pore_flow(w, order);
     }
   }
   auto cand = find_pairs(w.box, w.p.pos, w.p.radius, pair_range(set), set.skin * set.radius_mean);
@@ -59,18 +60,15 @@ void rebuild_neighbours(const Settings& set, World& w, RunRecord& rec) {
     const auto t0 = std::chrono::steady_clock::now();
     TriangulationEdges tri;
     if (set.fluid_coupling) {  // one kept triangulation serves the pores and the lubrication edges
-      if (act == NetworkAction::build) rebuild_pore_flow(set, w, rec);
-      if (act == NetworkAction::start) start_pore_flow(set, w);
-      if (act == NetworkAction::adopt) adopt_pore_flow(set, w, rec);
       if (set.triangulation) tri = mesh_edges(w.fluid.flow->mesh());
     } else {
       if (!w.mesh) w.mesh = std::make_shared<Triangulation>();
       w.mesh->build(w.box, w.p.pos, w.p.radius, w.plates[0].y, w.plates[1].y);
       tri = mesh_edges(w.mesh->mesh());
+      ++rec.triangulation_builds;
     }
     if (set.triangulation) merge_pair_lists(cand.i, cand.j, tri.i, tri.j, edge);
     rec.triangulation_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (act == NetworkAction::build || act == NetworkAction::adopt) ++rec.triangulation_builds;
   }
   w.pairs.lubricated = set.lubrication;
   rebuild_pairs(w.pairs, std::move(cand.i), std::move(cand.j));
@@ -92,8 +90,6 @@ void rebuild_neighbours(const Settings& set, World& w, RunRecord& rec) {
 
 bool rebuild_due(const Settings& set, const World& w) {
   if (w.ref_pos.size() != w.p.size()) return true;
-  const NetworkAction act = network_action(set, w);
-  if (act == NetworkAction::start || act == NetworkAction::adopt) return true;
   double limit = 0.5 * set.skin * set.radius_mean;
   if (meshed(set) && w.phase == Phase::shear && !kept_network(set, w)) {
     limit = std::min(limit, set.tri_rebuild_displacement * set.radius_mean);

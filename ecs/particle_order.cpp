@@ -132,6 +132,7 @@ void reorder_world(World& w, std::span<const uint32_t> order) {
   permute(order, w.lub_D);
   permute(order, w.fluid.force);
   permute(order, w.fluid.build_pos);
+  permute(order, w.fluid.next_pos);
   remap_pairs(w.pairs, inverse_order(order));
 }
 

@@ -5,8 +5,10 @@
 #include <cstdio>
 #include <string>
 
+#include "ecs/neighbour_rebuild.hpp"
 #include "ecs/particle_order.hpp"
 #include "ecs/run_error.hpp"
+#include "flow/network_checks.hpp"
 #include "flow/pore_flow.hpp"
 #include "kernels/grain.hpp"
 
@@ -95,53 +97,25 @@ void use_build(const Settings& set, World& w, RunRecord& rec) {
   const std::string where = "shear step " + std::to_string(w.step) + ": the pore network's pressure matrix (" +
                             std::to_string(r.unknowns) + " unknown pores, " + std::to_string(r.throats) +
                             " throats)";
-  if (!s.ok)
-    throw RunError(where + " could not be factorised (first failure at unknown " + std::to_string(s.failed_row) +
-                   ", also with LDLt and diagonal shifts up to 1e-2 of its largest entry): no pore pressure can be "
-                   "trusted. A part of the network has no imposed pressure or its throats are closed: check "
-                   "fluid.top / fluid.bottom, or raise fluid.conductance_floor");
+  if (!s.ok) throw RunError(where + " " + factorisation_failure(s));
   if (s.failed_row >= 0) {
     ++rf.fallback_factorisations;
     if (rf.first_fallback_step < 0) rf.first_fallback_step = w.step;
     rf.worst_relative_shift = std::max(rf.worst_relative_shift, s.relative_shift);
     if (rf.fallback_factorisations <= 3)
-      std::fprintf(stderr,
-                   "densus: warning: %s was not positive definite (first failure at unknown %lld); accepted as %s "
-                   "with a relative diagonal shift of %.3g; every solve on it is checked\n",
-                   where.c_str(), (long long)s.failed_row, s.method.c_str(), s.relative_shift);
+      std::fprintf(stderr, "densus: warning: %s %s\n", where.c_str(), factorisation_fallback(s).c_str());
   }
   update_pore_vertices(w);
-  // Drag rate of each sphere from its pores, each treated as closed but for its own throats:
-  // a pore's pressure answers a unit vertex velocity u with p = u . v / sum K, whose force is u p.
-  const PoreNetwork& net = f.flow->network();
-  std::vector<double> ksum(net.size(), 0.0), D(w.p.size(), 0.0);
-  for (std::size_t t = 0; t < net.conductance.size(); ++t) {
-    ksum[std::size_t(net.throat_a[t])] += net.conductance[t];
-    ksum[std::size_t(net.throat_b[t])] += net.conductance[t];
-  }
-  for (std::size_t r = 0; r < net.size(); ++r)
-    for (std::size_t k = 0; k < 4; ++k) {
-      const int32_t q = f.pore_vertices[4 * r + k];
-      if (q >= 0 && ksum[r] > 0) D[std::size_t(q)] += norm2(net.force_vec[r][k]) / ksum[r];
-    }
-  f.max_dt_D = 0;
-  std::size_t worst = 0;
-  for (std::size_t q = 0; q < D.size(); ++q)
-    if (w.p.body[q] == uint8_t(Body::free) && w.dt * D[q] / w.p.mass[q] > f.max_dt_D) {
-      f.max_dt_D = w.dt * D[q] / w.p.mass[q];
-      worst = q;
-    }
-  // The explicit update of a sphere's drag alone diverges beyond dt D = 2 (v' = v (1 - dt D)), but D here is
-  // the sphere's own pores only: neighbours sharing those pores stiffen the coupled drag, and the measured
-  // limit on this estimate is about 0.4 (bench/RESULTS.md, stability map II: 0.36 and 0.42 ran, 0.43, 0.84
-  // and 1.68 diverged within 10-40 steps). Stop with the cause rather than an overlap or a runaway later.
-  constexpr double limit = 0.4;
-  if (f.max_dt_D > limit)
+  // Stop with the cause rather than an overlap or a runaway later (flow/network_checks.hpp).
+  const DragStiffness d = drag_stiffness(f.flow->network(), f.pore_vertices, w.p.mass, w.p.body, w.dt);
+  f.max_dt_D = d.max_dt_D;
+  if (f.max_dt_D > drag_stiffness_limit)
     throw RunError("shear step " + std::to_string(w.step) + ": the DEM-PFV drag on particle " +
-                   std::to_string(w.p.id[worst]) + " is too stiff for the explicit step (dt D_fluid = " +
-                   std::to_string(f.max_dt_D) + " > " + std::to_string(limit) +
+                   std::to_string(w.p.id[d.worst]) + " is too stiff for the explicit step (dt D_fluid = " +
+                   std::to_string(f.max_dt_D) + " > " + std::to_string(drag_stiffness_limit) +
                    ", nearly closed pores): lower time.step_factor (dt scales it linearly) or raise "
                    "fluid.conductance_floor");
+  const PoreNetwork& net = f.flow->network();
   f.force.assign(w.p.size(), Vec3{});
   f.pressure.assign(net.size(), 0.0);
   f.volume.assign(net.size(), 0.0);
@@ -163,12 +137,48 @@ bool kept_network(const Settings& set, const World& w) {
   return set.fluid_coupling && set.flow_rebuild_edges && w.phase == Phase::shear;
 }
 
+namespace {
+// What is due this step (the network exists): "displacement" mode builds with the pair list; "edges" mode
+// by its own criterion, starting a lagged build at once, else building on a step the pair list is due.
 NetworkAction network_action(const Settings& set, const World& w) {
-  if (!kept_network(set, w)) return NetworkAction::build;
   const Fluid& f = w.fluid;
+  if (!kept_network(set, w)) return rebuild_due(set, w) ? NetworkAction::build : NetworkAction::keep;
   if (f.next_step >= 0) return w.step >= f.next_step ? NetworkAction::adopt : NetworkAction::keep;
   if (!network_due(set, w)) return NetworkAction::keep;
-  return set.flow_rebuild_lag > 0 && f.flow ? NetworkAction::start : NetworkAction::build;
+  if (set.flow_rebuild_lag > 0) return NetworkAction::start;
+  return rebuild_due(set, w) ? NetworkAction::build : NetworkAction::keep;
+}
+}  // namespace
+
+void update_pore_network(const Settings& set, World& w, RunRecord& rec) {
+  Fluid& f = w.fluid;
+  f.action = NetworkAction::keep;
+  if (!set.fluid_coupling || w.phase != Phase::shear) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!f.flow) {
+    // The first network of the shear (built now, and the pair list with it), or a restart's (rebuilt from
+    // the inputs it saved, with the pair list it saved; then what is due this step).
+    const bool saved = f.build_pos.size() == w.p.size();
+    restore_pore_flow(set, w, rec);
+    if (!saved) {
+      f.action = NetworkAction::build;
+      ++rec.triangulation_builds;
+      rec.triangulation_seconds += since(t0);
+      return;
+    }
+  }
+  f.action = network_action(set, w);
+  if (f.action == NetworkAction::build) rebuild_pore_flow(set, w, rec);
+  if (f.action == NetworkAction::start) start_pore_flow(set, w);
+  if (f.action == NetworkAction::adopt) adopt_pore_flow(set, w, rec);
+  if (f.action == NetworkAction::build || f.action == NetworkAction::adopt) ++rec.triangulation_builds;
+  if (f.action != NetworkAction::keep) rec.triangulation_seconds += since(t0);
+}
+
+void renumber_pore_flow(World& w, std::span<const uint32_t> order) {
+  if (!w.fluid.flow) return;
+  w.fluid.flow->permute_particles(order);
+  update_pore_vertices(w);
 }
 
 void rebuild_pore_flow(const Settings& set, World& w, RunRecord& rec, const std::vector<Vec3>* build_pos,
@@ -197,7 +207,6 @@ void start_pore_flow(const Settings& set, World& w) {
   f.next_y[0] = w.plates[0].y;
   f.next_y[1] = w.plates[1].y;
   f.next_step = w.step + set.flow_rebuild_lag;
-  update_pore_vertices(w);  // the current network, renumbered with the particles
   start(set, w);
 }
 

@@ -1,4 +1,4 @@
-// When and how the DEM-PFV pore network is (re)built in a run (docs/pore_flow.md section 3.4): with the pair
+// When and how the DEM-PFV pore network is (re)built in a run (the pore_network system, ahead of the pair list) (docs/pore_flow.md section 3.4): with the pair
 // list, on its own criterion (fluid.rebuild = "edges"), or lagged (fluid.rebuild_lag: built from one step's
 // positions on the run's other thread and adopted a fixed number of steps later), and what every build is
 // checked for (the factorisation, the explicit drag's stiffness).
@@ -9,16 +9,17 @@
 
 namespace densus {
 
-// What the network does at a pair-list rebuild of this step:
-// - build: rebuilt now with the pair list (no network yet, fluid.rebuild = "displacement", or due without lag);
-// - keep: the current network stays (not due, or a lagged build not yet at its step);
-// - start: due with a lag: the next network is started from this step's positions;
-// - adopt: a lagged build reached its step: it replaces the current network now.
-// Outside the shear phase of a coupled run: build (nothing of the fluid is done then).
-enum class NetworkAction { build, keep, start, adopt };
 // fluid.rebuild = "edges" in the shear phase of a coupled run: the network has its own criterion.
 bool kept_network(const Settings& set, const World& w);
-NetworkAction network_action(const Settings& set, const World& w);
+
+// The pore_network system's step: a restart's network restored, then what is due done (built, started or
+// adopted; NetworkAction in ecs/world.hpp), recorded in w.fluid.action for the pair-list rebuild, which takes
+// the new mesh's edges. Due: in "displacement" mode with the pair list (its Verlet test); in "edges" mode by
+// the network's own criterion (without lag only on a step the pair list is due as well).
+void update_pore_network(const Settings& set, World& w, RunRecord& rec);
+// The current network renumbered with a reorder of the particles (a lagged build under way is in id order
+// and renumbered when adopted).
+void renumber_pore_flow(World& w, std::span<const uint32_t> order);
 
 // The DEM-PFV pore network (fluid.coupling) from the current positions and plates, or from given build
 // inputs (a restart rebuilds the network it saved); accumulates the build timings in w.fluid.

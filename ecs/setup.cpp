@@ -7,6 +7,7 @@
 
 #include "ecs/io/particle_files.hpp"
 #include "ecs/neighbour_rebuild.hpp"
+#include "ecs/pore_flow_build.hpp"
 #include "ecs/run_error.hpp"
 #include "ecs/time_step.hpp"
 #include "kernels/packing.hpp"
@@ -207,7 +208,8 @@ void begin_shear(const Settings& set, World& w, RunRecord& rec) {
   w.step = 0;
   w.strain = 0;
   for (auto& s : w.walls.spring) std::fill(s.begin(), s.end(), Vec3{});
-  if (meshed(set)) rebuild_neighbours(set, w, rec);  // the lubrication edges and the pores, first built now
+  update_pore_network(set, w, rec);                   // the pores, first built now (coupled runs)
+  if (meshed(set)) rebuild_neighbours(set, w, rec);  // and the lubrication edges
 }
 
 int64_t confine(const Settings& set, World& w, const std::function<void()>& step,

@@ -34,8 +34,16 @@ class Triangulation;  // flow/triangulation.hpp
 
 // DEM-PFV coupling state (fluid.coupling): the pore network of the kept triangulation and what the systems
 // read of it. The network is rebuilt with the neighbours in the shear phase (ecs/neighbour_rebuild.cpp).
+// What the pore_network system did with the network this step (ecs/pore_flow_build.hpp):
+// - build: rebuilt now (the first one, fluid.rebuild = "displacement" with the pair list, or due without lag);
+// - keep: the current network stays (not due, or a lagged build not yet at its step);
+// - start: due with a lag: the next network is started from this step's positions;
+// - adopt: a lagged build reached its step and replaced the current network.
+enum class NetworkAction : uint8_t { build, keep, start, adopt };
+
 struct Fluid {
   std::shared_ptr<PoreFlow> flow;        // null until the first build (and after a restart until rebuilt)
+  NetworkAction action = NetworkAction::keep;  // this step's, read by the pair-list rebuild (fluid.mesh_action)
   std::vector<Vec3> force;               // particles.f_fluid: fluid force on each particle (last solve)
   Vec3 plate_force[2];                   // fluid force on the plate planes (bottom, top), last solve
   std::vector<double> pressure, volume;  // per pore at the last solve (copies for the snapshot frames)

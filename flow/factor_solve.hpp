@@ -1,7 +1,7 @@
 // The two triangular sweeps of a Cholesky factor, P K P^T = L L^T, on the run's threads: x = K^-1 b for one
 // right-hand side. CHOLMOD's own solve is serial; at N = 8000 it streams 74 MB of factor per step from
 // memory and is a third of the coupled step, while the memory bandwidth of this machine doubles with the
-// second core (docs/pore_flow.md section 5). Parallelism of the elimination tree (the subtree-to-thread
+// second core (docs/pore_flow.md section 3.3). Parallelism of the elimination tree (the subtree-to-thread
 // mapping of sparse triangular solves: Gupta & Kumar 1995, "Parallel algorithms for forward and back
 // substitution in direct solution of sparse linear systems", Supercomputing '95): disjoint subtrees are
 // independent in both sweeps except where they update their common ancestors (the "top" of the tree), so

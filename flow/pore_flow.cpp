@@ -214,7 +214,6 @@ void PoreFlow::adopt_rebuild() {
 }
 
 void PoreFlow::permute_particles(std::span<const uint32_t> order) {
-  if (rebuild_pending()) throw std::logic_error("PoreFlow::permute_particles with a build pending");
   Build& b = *cur_;
   std::vector<int32_t> new_of_old(order.size());
   for (std::size_t k = 0; k < order.size(); ++k) new_of_old[order[k]] = int32_t(k);

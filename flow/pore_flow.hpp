@@ -74,7 +74,8 @@ class PoreFlow {
   // Waits for the pending build (if it runs on its thread) and makes it the current network.
   void adopt_rebuild();
   // The run loop renumbered the particles (new index k holds the particle that was order[k]): the current
-  // network follows. A pending build must not exist (it was started on the old numbering).
+  // network follows. A pending build keeps the numbering of the inputs it was started with (the run starts it
+  // in particle-id order and renumbers it when adopted).
   void permute_particles(std::span<const uint32_t> order);
 
   // Pore pressures for the current positions and velocities (plate_vel: bottom, top; only y moves volume).

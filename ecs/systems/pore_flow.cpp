@@ -9,7 +9,6 @@
 #include <cmath>
 #include <string>
 
-#include "ecs/pore_flow_build.hpp"
 #include "ecs/run_error.hpp"
 #include "ecs/schedule.hpp"
 #include "flow/pore_flow.hpp"
@@ -47,7 +46,6 @@ extern const System pore_flow{
     [](Context& c) {
       World& w = c.world;
       Fluid& f = w.fluid;
-      restore_pore_flow(c.settings, w, c.record);  // a restart: rebuild the network it saved (same inputs, same mesh and factor)
       auto t0 = std::chrono::steady_clock::now();
       const Vec3 plate_vel[2] = {w.plates[0].vel, w.plates[1].vel};
       f.flow->solve(w.p.pos, w.p.vel, w.plates[0].y, w.plates[1].y, plate_vel);

@@ -3,6 +3,7 @@
 #include "ecs/schedule.hpp"
 
 #define DENSUS_SYSTEMS(X) \
+  X(pore_network)         \
   X(neighbours)           \
   X(contact)              \
   X(lubrication)          \
