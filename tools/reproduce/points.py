@@ -3,8 +3,14 @@
 A point is (series, name, base scene, overrides). Its scene file is the base scene with the overrides
 applied (the same rules as `densus run --set`: TOML values, bare words are strings, setting one of two
 alternative keys drops the other), written only when its text changes, so that a point reruns only when
-its scene (or the binary) changed. The paper's series are listed in `paper_points`; `tools/sweep` builds
-its own grid with `grid_points`.
+its scene (or the binary) changed. The paper's series are listed in `paper_points`; `tools/sweep run` builds
+its own grid with `grid_points`, and the bench's named grids are in grids.py (`tools/sweep grid`).
+
+A point (`Point`; a plain 6-tuple is one with the defaults) may also read another point's run: `needs` lists
+the keys (series/name) whose files it reads (a particles.file given by `run_file`), `restart` continues one
+(`densus run --restart`, its overrides as --set), `derive` names overrides that only the runs it needs can
+give (computed when they have run, grids.DERIVE), and `may_fail` makes a failed run a result rather than a
+failed job (its meta.json has the exit code).
 """
 import itertools
 import json
@@ -14,6 +20,7 @@ import re
 import subprocess
 import tempfile
 import tomllib
+from typing import NamedTuple
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 ALTERNATIVES = [("shear.shear_rate", "shear.inertial_number"), ("run.strain", "run.steps"),
@@ -65,6 +72,30 @@ PAIR_FRAMES_PER_STRAIN = 10
 # (scenes/shear_pfv.toml raises it to 0.4 itself). From Iv = 0.2 the lubricated points raise it; it still
 # stops a run whose overlaps run away, and it changes nothing in a run it does not stop.
 HIGH_IV, HIGH_IV_GUARD = 0.2, 0.5
+
+
+class Point(NamedTuple):
+    series: str
+    name: str
+    base: str  # the scene file the overrides apply to (a restart point: its source's, for the record)
+    overrides: dict
+    label: str = ""
+    pairs: bool = False  # /pairs frames, about PAIR_FRAMES_PER_STRAIN per unit strain
+    needs: tuple = ()  # keys of the runs whose files it reads
+    restart: str = ""  # the key of the run it continues
+    derive: tuple = ()  # (name in grids.DERIVE, {arguments}): overrides computed once `needs` have run
+    may_fail: bool = False  # the run's failure is its result (stability cases): the job succeeds
+    info: tuple = ()  # (column, value) pairs for the grid's CSV: what the point stands for
+
+    @property
+    def key(self):
+        return f"{self.series}/{self.name}"
+
+
+def run_file(key):
+    """particles.file of a point that starts from the last frame of run `key` (relative to its scene file,
+    runs/<series>/<name>/scene.toml, so that the scene's text does not depend on where OUT is)."""
+    return f"../../{key}/run.h5"
 
 
 def guard(iv):
@@ -173,32 +204,79 @@ def grid_points(scene, grid, sets, label="sweep"):
     return pts
 
 
-def write_scenes(points, out, densus):
-    """Write OUT/runs/<series>/<name>/scene.toml for every point; returns {series/name: metadata}."""
-    table = {}
-    for series, name, base, over, label, pairs in points:
-        with open(base, "rb") as f:
-            scene = tomllib.load(f)
-        over = {k: parse_value(v) if isinstance(v, str) else v for k, v in over.items()}
-        path = os.path.join(out, "runs", series, name, "scene.toml")
-        over = {"scene.name": f"{series}-{name}", **over}
-        header = f"densus reproduce point {series}/{name}: {os.path.relpath(base, ROOT)} with\n" + \
+def resolved_scene(point, densus, work_dir, extra=None):
+    """(scene dict, overrides with scene.name first) of a point: its base scene with its overrides and
+    `extra` (derived overrides) applied, and its /pairs interval when it has /pairs frames."""
+    with open(point.base, "rb") as f:
+        scene = tomllib.load(f)
+    over = {k: parse_value(v) if isinstance(v, str) else v for k, v in {**point.overrides, **(extra or {})}.items()}
+    over = {"scene.name": f"{point.series}-{point.name}", **over}
+    resolved = apply(scene, over)
+    if point.pairs:
+        # ~PAIR_FRAMES_PER_STRAIN /pairs frames per unit strain: ask densus how many steps a strain is
+        # a private probe file: every Slurm job parses the workflow again, concurrently
+        os.makedirs(work_dir, exist_ok=True)
+        with tempfile.NamedTemporaryFile("w", suffix=".toml", dir=work_dir, delete=False) as f:
+            f.write(toml_text(resolved))
+        strain = float(resolved.get("run", {}).get("strain", 5.0))
+        try:
+            steps = expected_steps(densus, f.name)
+        finally:
+            os.remove(f.name)
+        interval = max(1, steps // max(1, round(strain * PAIR_FRAMES_PER_STRAIN)))
+        resolved = apply(resolved, {"output.pairs_interval": interval})
+    return resolved, over
+
+
+def scene_text(point, densus, out, extra=None):
+    """The text of OUT/runs/<series>/<name>/scene.toml: a header naming the base scene and the overrides,
+    then the resolved scene; for a restart point, only the overrides (run_point gives them as --set)."""
+    path = os.path.join(out, "runs", point.series, point.name, "scene.toml")
+    if point.restart:
+        over = {"scene.name": f"{point.series}-{point.name}",
+                **{k: parse_value(v) if isinstance(v, str) else v for k, v in point.overrides.items()}}
+        header = f"densus reproduce point {point.key}: restart of runs/{point.restart} with\n" + \
                  "\n".join(f"  {k} = {toml_value(v)}" for k, v in over.items())
-        resolved = apply(scene, over)
-        if pairs:
-            # ~PAIR_FRAMES_PER_STRAIN /pairs frames per unit strain: ask densus how many steps a strain is
-            # a private probe file: every Slurm job parses the workflow again, concurrently
-            os.makedirs(os.path.dirname(path), exist_ok=True)
-            with tempfile.NamedTemporaryFile("w", suffix=".toml", dir=os.path.dirname(path), delete=False) as f:
-                f.write(toml_text(resolved))
-            strain = float(resolved.get("run", {}).get("strain", 5.0))
-            try:
-                steps = expected_steps(densus, f.name)
-            finally:
-                os.remove(f.name)
-            interval = max(1, steps // max(1, round(strain * PAIR_FRAMES_PER_STRAIN)))
-            resolved = apply(resolved, {"output.pairs_interval": interval})
-        write_if_changed(path, toml_text(resolved, header))
-        table[f"{series}/{name}"] = {"series": series, "name": name, "label": label, "pairs": pairs,
-                                     "overrides": {k: v for k, v in over.items()}}
+        return toml_text(apply({}, over), header), over
+    resolved, over = resolved_scene(point, densus, os.path.dirname(path), extra)
+    header = f"densus reproduce point {point.key}: {os.path.relpath(point.base, ROOT)} with\n" + \
+             "\n".join(f"  {k} = {toml_value(v)}" for k, v in over.items())
+    return toml_text(resolved, header), over
+
+
+def write_scenes(points, out, densus):
+    """Write OUT/runs/<series>/<name>/scene.toml for every point (not the derived ones: their scene waits
+    for the runs they need, write_derived); returns {series/name: metadata}."""
+    table = {}
+    for p in points:
+        p = p if isinstance(p, Point) else Point(*p)
+        if p.key in table:
+            raise ValueError(f"point {p.key} listed twice")
+        path = os.path.join(out, "runs", p.series, p.name, "scene.toml")
+        if p.derive:
+            over = {"scene.name": f"{p.series}-{p.name}", **p.overrides}
+        else:
+            text, over = scene_text(p, densus, out)
+            write_if_changed(path, text)
+        table[p.key] = {"series": p.series, "name": p.name, "label": p.label, "pairs": p.pairs,
+                        "overrides": dict(over), "needs": list(p.needs), "restart": p.restart,
+                        "derive": list(p.derive), "may_fail": p.may_fail, "info": dict(p.info), "point": p}
+    for key, t in table.items():
+        for k in t["needs"] + ([t["restart"]] if t["restart"] else []):
+            if k not in table:
+                raise ValueError(f"point {key} needs {k}, which is not a point of this workflow")
+        if t["restart"] and (t["may_fail"] or t["derive"]):
+            raise ValueError(f"point {key}: a restart point can neither fail nor derive overrides")
     return table
+
+
+def write_derived(point, out, densus, extra):
+    """Write the scene of a derived point with its derived overrides `extra` (always: it is the output of
+    the job that derived them, and the runs it came from are newer)."""
+    path = os.path.join(out, "runs", point.series, point.name, "scene.toml")
+    text, _ = scene_text(point, densus, out, extra)
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    tmp = f"{path}.{os.getpid()}.tmp"
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)

@@ -246,3 +246,10 @@ class Run:
 def open_run(path):
     """Run(path): a run directory or its run.h5."""
     return Run(path)
+
+
+def series_dir(out, series):
+    """The directory of a series' runs: OUT/runs/<series> when OUT is a workflow's directory (tools/reproduce,
+    `tools/sweep grid`), else OUT itself (a directory that holds the runs)."""
+    d = os.path.join(out, "runs", series)
+    return d if os.path.isdir(d) else out
