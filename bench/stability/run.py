@@ -1,29 +1,29 @@
 #!/usr/bin/python3
-"""Stability map: short runs of the dry, lubricated (implicit lubrication, the default) and
-coupled DEM-PFV reference scenes (scenes/shear_{dry,lub,pfv}.toml, N small, from one prepared packing) sweeping
-the time-step factor up to the schema's cap and an explicit dt just above the stable limit, the viscosity
-(1e-3 to 1e4 Pa s), the roughness (eps/a 0.001 to 0.1) and the normal stress (1 to 1e5 Pa). For each run it
-records what densus says (exit status, summary.json status, guard, error, warnings) and checks the result
-independently from run.h5 so that a run ending "ok" with nonsense is flagged as silent garbage: the largest
-overlap delta/a of the last frame against the run's guard bound (run.guard_overlap), non-finite particle
-state, null/NaN in the summary's mu or phi, mu outside [0, 3], the peak kinetic energy over E_ref.
-Writes bench/stability/results.csv and bench/figures/stability_map.png.
+"""Stability map: the independent checks of the stability grid's runs (`tools/sweep grid stability --out OUT`:
+short runs of the dry, lubricated (implicit lubrication, the default) and coupled DEM-PFV reference scenes
+scenes/shear_{dry,lub,pfv}.toml, N small, from one prepared packing, sweeping the time-step factor up to the
+schema's cap and an explicit dt just above the stable limit, the viscosity (1e-3 to 1e4 Pa s), the roughness
+(eps/a 0.001 to 0.1) and the normal stress (1 to 1e5 Pa); the cases are tools/reproduce/grids.py
+`stability_cases`). For each run it records what densus said (exit status, summary.json status, guard,
+error, warnings) and checks the result independently from run.h5 so that a run ending "ok" with nonsense is
+flagged as silent garbage: the largest overlap delta/a of the last frame against the run's guard bound
+(run.guard_overlap), non-finite particle state, null/NaN in the summary's mu or phi, mu outside [0, 3], the
+peak kinetic energy over E_ref. A run that ends "ok" with an overlap warning in summary.json (run_warnings,
+Reliability IV) is flagged, not silent garbage.
 
-Usage: bench/stability/run.py [--densus /tmp/stab/densus] [--count 200] [--steps 30000] [--jobs 2]
-       [--out /tmp/densus-stability] [--only dry,lub,pfv] [--cases pfv:roughness:0.01,...] [--plot-only]
-A run that ends "ok" with an overlap warning in summary.json (run_warnings, Reliability IV) is flagged, not
-silent garbage.
-Every run: --threads 1 under nice -n 15, at most --jobs at a time.
+Usage: bench/stability/run.py OUT [--csv bench/stability/results.csv] [--figure bench/figures/stability_map.png]
+                              [--merge]
+       bench/stability/run.py --plot-only [--csv ...] [--figure ...] [--count 200]
+OUT: the grid's directory (OUT/stability.csv lists its runs: family, parameter, value). --merge keeps the
+rows of the CSV whose cases OUT does not have (a grid run with --param only=... or cases=...).
 """
 import argparse
-import concurrent.futures as cf
 import csv
 import json
 import math
 import os
-import subprocess
 import sys
-import time
+import tomllib
 
 import numpy as np
 
@@ -32,22 +32,7 @@ sys.path.insert(0, os.path.join(ROOT, "tools", "python"))
 from densus_analysis import Run  # noqa: E402
 HERE = os.path.join(ROOT, "bench", "stability")
 FIG = os.path.join(ROOT, "bench", "figures", "stability_map.png")
-SCENES = {"dry": "shear_dry.toml", "lub": "shear_lub.toml", "pfv": "shear_pfv.toml"}
-GUARD_DEFAULT = {"dry": 0.25, "lub": 0.25, "pfv": 0.4}  # run.guard_overlap (shear_pfv.toml raises it)
-DENSUS = "/tmp/stab/densus"
-
-
-def densus(args, timeout=1800):
-    t = time.time()
-    p = subprocess.run(["nice", "-n", "15", DENSUS] + args, capture_output=True, text=True, timeout=timeout)
-    return p.returncode, p.stderr.strip(), time.time() - t
-
-
-def sets(d):
-    out = []
-    for k, v in d.items():
-        out += ["--set", f"{k}={v}"]
-    return out
+GUARD_DEFAULT = 0.25  # run.guard_overlap when the scene does not set it
 
 
 def overlaps(run, roughness):
@@ -113,19 +98,32 @@ def garbage(row, bound):
     return "; ".join(why)
 
 
-def case(out, family, label, value, base_sets, over, rho=2500.0):
-    name = f"{family}_{label}_{value}"
-    d = os.path.join(out, name)
-    all_sets = dict(base_sets)
-    all_sets.update(over)
-    rc, err, wall = densus(["run", os.path.join(ROOT, "scenes", SCENES[family]), "--out", d, "--threads", "1"]
-                           + sets(all_sets))
-    row = {"family": family, "parameter": label, "value": value, "exit": rc, "wall_s": round(wall, 1),
-           "status": "", "guard": "", "error": "",
-           "warnings": " | ".join(l for l in err.splitlines() if "warning" in l.lower()),
+def read_log(d):
+    """densus's output of a run (run_point's log.txt, its first line the command): warnings, other lines."""
+    try:
+        with open(os.path.join(d, "log.txt")) as f:
+            lines = f.read().splitlines()[1:]
+    except OSError:
+        lines = []
+    return [l for l in lines if "warning" in l.lower()], [l for l in lines if "warning" not in l.lower()]
+
+
+def case(d, family, label, value, rho=2500.0):
+    """The row of one run directory d of the grid (scene.toml, meta.json, log.txt, summary.json, run.h5)."""
+    with open(os.path.join(d, "scene.toml"), "rb") as f:
+        sc = tomllib.load(f)
+    try:
+        with open(os.path.join(d, "meta.json")) as f:
+            meta = json.load(f)
+    except (OSError, ValueError):
+        meta = {}
+    rc = meta.get("exit_code", "")
+    warnings, other = read_log(d)
+    row = {"family": family, "parameter": label, "value": value, "exit": rc, "wall_s": round(meta.get("wall_seconds", 0.0), 1),
+           "status": "", "guard": "", "error": "", "warnings": " | ".join(warnings),
            "max_overlap": "", "guard_bound": "", "ke_over_ref": "", "finite": "", "mu": "", "mu_err": "", "phi": "",
-           "strain": "", "average_from": all_sets.get("run.average_from_strain", ""), "stiffness_number": "", "dt": "", "steps": "", "silent_garbage": "",
-           "run_warnings": "", "overlap_max": "", "setup_warnings": ""}
+           "strain": "", "average_from": sc.get("run", {}).get("average_from_strain", ""), "stiffness_number": "", "dt": "",
+           "steps": "", "silent_garbage": "", "run_warnings": "", "overlap_max": "", "setup_warnings": ""}
     sj = os.path.join(d, "summary.json")
     summary = {}
     if os.path.exists(sj) and os.path.getsize(sj):
@@ -141,124 +139,76 @@ def case(out, family, label, value, base_sets, over, rho=2500.0):
         row["overlap_max"] = round(om["value"], 5) if om else ""
         row["setup_warnings"] = " | ".join(summary.get("warnings") or [])[:300]
     elif rc != 0:
-        row.update(status="refused" if rc == 2 else "error",
-                   error=" / ".join(l for l in err.splitlines() if "warning" not in l.lower())[-300:])
-    bound = float(all_sets.get("run.guard_overlap", GUARD_DEFAULT[family]))
+        row.update(status="refused" if rc == 2 else "error", error=" / ".join(other)[-300:])
+    bound = float(sc.get("run", {}).get("guard_overlap", GUARD_DEFAULT))
     row["guard_bound"] = bound
     h5 = os.path.join(d, "run.h5")
     if os.path.exists(h5) and summary:
         try:
             run = Run(h5)
-            rough = float(all_sets.get("contact.roughness", 0.035))
+            rough = float(sc.get("contact", {}).get("roughness", 0.035))
             worst, finite, r, body, H = overlaps(run, rough)
             row.update(max_overlap=round(worst, 5), finite=bool(finite),
                        ke_over_ref=round(kinetic_ratio(run, summary, rho, 5e5, r, body, H), 6))
         except (KeyError, OSError, IndexError) as e:
             row["error"] += f" [run.h5 unreadable: {e}]"
-    T = float(all_sets.get("shear.normal_stress", 750))
+    T = float(sc.get("shear", {}).get("normal_stress", 750))
     row["stiffness_number"] = round(5e5 / T, 3) if T > 0 else ""
     row["silent_garbage"] = garbage(row, bound)
     mu = row["mu"] if isinstance(row["mu"], float) else float("nan")
-    print(f"{name:34s} exit {rc} {row['status']:8s} {row['guard']:14s} ov {row['max_overlap']!s:8s} "
-          f"KE {row['ke_over_ref']!s:9s} mu {mu:6.3f} {wall:6.1f}s {row['silent_garbage']} {row['error'][:110]}",
+    print(f"{os.path.basename(d):34s} exit {rc} {row['status']:8s} {row['guard']:14s} ov {row['max_overlap']!s:8s} "
+          f"KE {row['ke_over_ref']!s:9s} mu {mu:6.3f} {row['wall_s']:6.1f}s {row['silent_garbage']} {row['error'][:110]}",
           flush=True)
-    return row
+    return row, summary.get("particles")
 
 
-def grid(base, dt_crit, steps):
-    """(family, parameter, value, overrides) for every case; the coupled scene gets fewer points."""
-    reprep = {"prepare.enabled": "true"}  # prepare.max_steps: the default 400 000
-    g = []
-    for fam, factors, visc, rough, stress in (
-            ("dry", (0.2, 0.5, 0.8, 1.0, 1.5), (), (0.001, 0.01, 0.1), (1, 10, 100, 1e3, 3e3, 1e4, 1e5)),
-            ("lub", (0.2, 0.5, 1.0), (1e-3, 0.1, 10, 100, 300, 1e3, 1e4), (0.001, 0.01, 0.1),
-             (1, 100, 3e3, 1e4, 1e5)),
-            ("pfv", (0.2, 0.35, 0.5, 0.7, 0.85, 1.0), (1e-3, 1, 100, 300, 1e3, 1e4), (0.001, 0.01, 0.1), (10, 100, 3e3, 1e4, 1e5))):
-        for v in factors:
-            g.append((fam, "step_factor", v, {"time.step_factor": v}))
-        # an explicit dt at and just above the stable limit sqrt(m/k) of the stiffest element
-        for v in (1.0, 1.05):
-            g.append((fam, "dt_over_limit", v, {"time.dt": f"{v * dt_crit * (1 - 1e-9):.9e}"}))
-        for v in visc:
-            g.append((fam, "viscosity", v, {"fluid.viscosity": v}))
-        if fam == "pfv":  # is the coupled step-factor limit set by the viscosity? the same ladder at 1 Pa s
-            for v in (0.5, 1.0):
-                g.append((fam, "step_factor_eta1", v, {"time.step_factor": v, "fluid.viscosity": 1}))
-            # and at 1e4 Pa s, where the drag check (dt D_fluid > 2) refuses the default step: how far below
-            # its refusal does the explicit drag stay stable?
-            for v in (0.01, 0.02, 0.04, 0.05):
-                g.append((fam, "step_factor_eta1e4", v, {"time.step_factor": v, "fluid.viscosity": 1e4}))
-        if fam == "lub":  # the explicit lubrication scheme: dt <= lubrication.step_factor / D_lub
-            for v in (0.1, 1, 10):
-                g.append((fam, "explicit_lub_step_factor", v,
-                          {"lubrication.integration": '"explicit"', "lubrication.step_factor": v}))
-        for v in rough:  # re-confined at this roughness from the packing (glue criterion is relative to eps)
-            g.append((fam, "roughness", v, dict(reprep, **{"contact.roughness": v})))
-        for v in stress:  # re-confined at each stress from the prepared packing
-            g.append((fam, "normal_stress", v, dict(reprep, **{"shear.normal_stress": v})))
-    return g
+def number(text):
+    """A value of the grid's CSV as the number it was (1, 0.2, 1000.0)."""
+    v = float(text)
+    return int(v) if text.lstrip("-").isdigit() else v
 
 
 def main():
-    global DENSUS
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--densus", default=DENSUS)
-    ap.add_argument("--steps", type=int, default=30000, help="dry shear steps (strain 0.5); lub 4000, pfv 1000")
-    ap.add_argument("--count", type=int, default=200)
-    ap.add_argument("--jobs", type=int, default=2)
-    ap.add_argument("--out", default="/tmp/densus-stability")
-    ap.add_argument("--only", default="", help="comma-separated families to run (default all)")
-    ap.add_argument("--plot-only", action="store_true", help="redraw the figure from results.csv")
-    ap.add_argument("--cases", default="", help="only these rows, family:parameter:value,... (merged into "
-                    "results.csv, replacing the same rows)")
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("out", nargs="?", default="")
+    ap.add_argument("--csv", default=os.path.join(HERE, "results.csv"))
+    ap.add_argument("--figure", default=FIG)
+    ap.add_argument("--merge", action="store_true")
+    ap.add_argument("--plot-only", action="store_true", help="redraw the figure from the CSV")
+    ap.add_argument("--count", type=int, default=200, help="N in the title of --plot-only")
     args = ap.parse_args()
-    DENSUS = args.densus
     if args.plot_only:
-        plot(list(csv.DictReader(open(os.path.join(HERE, "results.csv")))), args.count)
+        plot(list(csv.DictReader(open(args.csv))), args.count, args.figure)
         return
-    os.makedirs(args.out, exist_ok=True)
-    base = os.path.join(args.out, "prepared")
-    if not os.path.exists(os.path.join(base, "summary.json")):
-        rc, err, wall = densus(["run", os.path.join(ROOT, "scenes", "shear_dry.toml"), "--out", base, "--threads",
-                                "1", "--set", f"particles.count={args.count}", "--set", "run.steps=0"])
-        assert rc == 0, err
-        print(f"prepared {args.count} spheres in {wall:.0f} s", flush=True)
-    prep = json.load(open(os.path.join(base, "summary.json")))
-    dt_crit = float(prep["dt"]) / 0.2  # the scene's time.step_factor is the default 0.2
-    steps = {"dry": args.steps, "lub": args.steps * 2 // 15, "pfv": args.steps // 30}
-    avg_from = {"dry": 0.25, "lub": 0.5, "pfv": 0.25}  # mu, phi averaged over the second half of the reference run
-    common = {"particles.file": f'"{base}/run.h5"', "prepare.enabled": "false", "output.progress": "false"}
-    cases = [c for c in grid(base, dt_crit, steps) if not args.only or c[0] in args.only.split(",")]
-    pick = {tuple(x.split(":")) for x in args.cases.split(",") if x}
-    if pick:
-        cases = [c for c in cases if (c[0], c[1], f"{c[2]:g}") in pick]
-    rows = []
-    with cf.ThreadPoolExecutor(max_workers=args.jobs) as ex:
-        futs = []
-        for fam, par, v, over in cases:
-            b = dict(common, **{"run.steps": steps[fam], "run.snapshot_interval": steps[fam],
-                                "run.observe_interval": max(steps[fam] // 200, 1),
-                                "run.average_from_strain": avg_from[fam]})
-            futs.append(ex.submit(case, args.out, fam, par, v, b, over))
-        rows = [f.result() for f in futs]
-    path = os.path.join(HERE, "results.csv")
-    if (args.only or pick) and os.path.exists(path):  # keep the other rows
+    if not args.out:
+        ap.error("OUT (the directory of `tools/sweep grid stability --out OUT`) or --plot-only")
+    listing = os.path.join(args.out, "stability.csv")
+    if not os.path.exists(listing):
+        sys.exit(f"run.py: no {listing}: run `tools/sweep grid stability --out {args.out}` first")
+    rows, count = [], None
+    for r in csv.DictReader(open(listing)):
+        if not r.get("family"):  # the packing
+            continue
+        row, n = case(os.path.join(args.out, r["run"]), r["family"], r["parameter"], number(r["value"]))
+        rows.append(row)
+        count = count or n
+    if args.merge and os.path.exists(args.csv):  # keep the other rows
         done = {(r["family"], r["parameter"], f"{float(r['value']):g}") for r in rows}
-        old = [r for r in csv.DictReader(open(path)) if (not args.only or r["family"] not in args.only.split(","))
-               and (r["family"], r["parameter"], f"{float(r['value']):g}") not in done]
+        old = [r for r in csv.DictReader(open(args.csv)) if (r["family"], r["parameter"], f"{float(r['value']):g}") not in done]
         rows = old + rows
     keys = list(rows[-1].keys())
     for r in rows:
         keys += [k for k in r if k not in keys]
-    with open(path, "w", newline="") as fh:
+    os.makedirs(os.path.dirname(os.path.abspath(args.csv)), exist_ok=True)
+    with open(args.csv, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=keys)
         w.writeheader()
         for r in rows:
             w.writerow({k: r.get(k, "") for k in keys})
-    plot(rows, args.count)
+    plot(rows, count or args.count, args.figure)
 
 
-def plot(rows, count):
+def plot(rows, count, path=FIG):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -282,7 +232,7 @@ def plot(rows, count):
                     label="peak overlap delta/a (guards, every observation)")
             ax.plot(xs, [fl(r, "ke_over_ref") for r in rs], "s--", label="peak KE / E_ref")
             ax.plot(xs, [fl(r, "mu") for r in rs], "^:", label="mu (whole run)")
-            ax.axhline(float(rs[0].get("guard_bound") or GUARD_DEFAULT[fam]), color="C0", lw=0.8, ls=":")
+            ax.axhline(float(rs[0].get("guard_bound") or GUARD_DEFAULT), color="C0", lw=0.8, ls=":")
             for x, r in zip(xs, rs):
                 st = r["status"]
                 if r.get("silent_garbage"):
@@ -310,8 +260,8 @@ def plot(rows, count):
                  "garbage unflagged; dotted: overlap guard)",
                  fontsize=10)
     fig.tight_layout()
-    os.makedirs(os.path.dirname(FIG), exist_ok=True)
-    fig.savefig(FIG, dpi=80)
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    fig.savefig(path, dpi=80)
 
 
 if __name__ == "__main__":
