@@ -1,7 +1,9 @@
 #!/usr/bin/python3
-"""Table and figure of the ablation runs (bench/sweeps/ablation.sh OUT): one row per run.
+"""Table and figure of the ablation runs (`tools/sweep grid ablation --out OUT`): one row per run.
 
   /usr/bin/python3 bench/sweeps/ablation.py OUT [FIGURE.png]
+
+OUT: the grid's directory (the runs in OUT/runs/ablation/<row>_iv<Iv>/) or the directory of the runs.
 
 mu, phi, phi_bulk with the block errors of summary.json; the stress parts sigma_xy^part / T_y (contact,
 normal and shear lubrication, inertial) block-averaged over the same window with the same 10-block
@@ -21,7 +23,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "python"))
-from densus_analysis import Run, block_average, boyer  # noqa: E402
+from densus_analysis import Run, block_average, boyer, series_dir  # noqa: E402
 
 ORDER = ["ref", "dt_quarter", "stiff", "rough_half", "rough_double", "cutoff1.5", "rolling1.5", "floor0.1",
          "shift", "maxwell_off", "N4000"]
@@ -201,8 +203,9 @@ def figure(rows, path):
 if __name__ == "__main__":
     if len(sys.argv) < 2:
         sys.exit(__doc__)
-    rows = load(sys.argv[1])
+    runs = series_dir(sys.argv[1], "ablation")
+    rows = load(runs)
     table(rows)
-    gap_table(rows, sys.argv[1])
+    gap_table(rows, runs)
     if len(sys.argv) > 2:
         figure(rows, sys.argv[2])

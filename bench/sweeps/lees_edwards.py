@@ -3,6 +3,9 @@
 
   /usr/bin/python3 bench/sweeps/lees_edwards.py NAME=RUN_DIR ...
 
+(`tools/sweep grid lees_edwards --out OUT` runs it on its runs: plate=OUT/runs/ablation/ref_iv0.2,
+LE=OUT/runs/le/le_iv0.2, the same at Iv = 0.02, "plate dry"=OUT/runs/le/plate_dry, "LE dry"=OUT/runs/le/le_dry.)
+
 Per run (its run.h5 observables, the window of its summary.json): mu, phi, phi_bulk with the 10-block
 errors of summary.json; <T_y> (the plate's measured load, or -sigma_yy of the Lees-Edwards cell: the servo
 check) and <H>; the stress parts sigma_xy^part / T_y (contact, normal and shear lubrication, inertial,

@@ -1,5 +1,9 @@
 #!/usr/bin/python3
-"""Table of the lubrication time-step convergence runs (bench/sweeps/lub_dt_convergence.sh OUT).
+"""Table of the lubrication time-step convergence runs (`tools/sweep grid lub_dt --out OUT`).
+
+  /usr/bin/python3 bench/sweeps/lub_dt_convergence.py OUT [CONTACT_MS]
+
+OUT: the grid's directory (the runs in OUT/runs/lub_dt/) or the directory of the runs.
 
 Prints one markdown row per run: scheme, Iv, dt factor (dt / contact limit), dt, mean/max dt S, solver
 iterations per step, mu and phi_bulk with their block errors, the differences to the reference run of
@@ -15,9 +19,9 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "python"))
-from densus_analysis import Run  # noqa: E402
+from densus_analysis import Run, series_dir  # noqa: E402
 
-out = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else "out/lub_dt")
+out = pathlib.Path(series_dir(sys.argv[1] if len(sys.argv) > 1 else "out/lub_dt", "lub_dt"))
 contact_ms = float(sys.argv[2]) if len(sys.argv) > 2 else 0.281
 rows = []
 for d in sorted(out.iterdir()):

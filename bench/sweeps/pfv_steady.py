@@ -1,6 +1,7 @@
 #!/usr/bin/python3
-"""Coupled against uncoupled shear to the steady state (bench/sweeps/pfv_transient.sh OUT STRAIN MORE: the same
-packing, scenes/shear_pfv.toml with and without fluid.coupling, continued by restart to strain MORE).
+"""Coupled against uncoupled shear to the steady state (`tools/sweep grid pfv_transient --out OUT --param
+strain=S --param more=MORE`: the same packing, scenes/shear_pfv.toml with and without fluid.coupling, continued
+by restart to strain MORE; OUT the grid's directory or the directory of the runs).
 
     pfv_steady.py OUT [FROM] [FIGURE]
 
@@ -21,7 +22,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "python"))
-from densus_analysis import Run, batch_means  # noqa: E402
+from densus_analysis import Run, batch_means, series_dir  # noqa: E402
 
 NAMES = ("strain", "T_x", "T_y", "phi_bulk", "pore_pressure", "H", "shear_rate")
 
@@ -51,7 +52,7 @@ def smooth(x, n=9):  # running mean over n rows, edges kept raw
 
 
 def main():
-    out = sys.argv[1]
+    out = series_dir(sys.argv[1], "pfv_transient")
     start = float(sys.argv[2]) if len(sys.argv) > 2 else 12.0
     fig_path = sys.argv[3] if len(sys.argv) > 3 else "bench/figures/pfv_steady.png"
     c, u = load(out, "coupled"), load(out, "uncoupled")

@@ -1,7 +1,8 @@
 #!/usr/bin/python3
-"""Coupled against uncoupled shear transient (bench/sweeps/pfv_transient.sh OUT): T_x/T_y, phi and the
-pore pressure against strain, the peak of T_x/T_y and the late-window means; writes the figure.
-Usage: pfv_transient.py OUT [FIGURE]"""
+"""Coupled against uncoupled shear transient (`tools/sweep grid pfv_transient --out OUT`): T_x/T_y, phi and
+the pore pressure against strain, the peak of T_x/T_y and the late-window means; writes the figure.
+Usage: pfv_transient.py OUT [FIGURE]
+OUT: the grid's directory (runs in OUT/runs/pfv_transient/{coupled,uncoupled}[_more]) or the directory of the runs."""
 import json
 import os
 import sys
@@ -13,7 +14,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "python"))
-from densus_analysis import Run, boyer  # noqa: E402
+from densus_analysis import Run, boyer, series_dir  # noqa: E402
 
 
 def series(path, names):
@@ -34,7 +35,7 @@ def run_dir(out, k):  # the continued run (OUT/k_more, its history included) whe
 
 
 def main():
-    out = sys.argv[1]
+    out = series_dir(sys.argv[1], "pfv_transient")
     fig_path = sys.argv[2] if len(sys.argv) > 2 else "bench/figures/pfv_transient.png"
     names = ["strain", "T_x", "T_y", "mu", "phi", "sigma_xy", "sigma_xy_fluid", "pore_pressure",
              "pore_pressure_bottom", "pore_pressure_min", "pore_pressure_max", "max_dt_D_fluid"]

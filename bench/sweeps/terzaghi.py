@@ -1,6 +1,9 @@
 """Terzaghi 1D consolidation: densus's saturated packing under a step load against the series solution.
 
-Usage: /usr/bin/python3 bench/sweeps/terzaghi.py OUT FIGURE.png   (OUT of bench/sweeps/terzaghi.sh)
+Usage: /usr/bin/python3 bench/sweeps/terzaghi.py OUT FIGURE.png
+OUT: the directory of `tools/sweep grid terzaghi --out OUT` (or its runs/terzaghi: eq, dry, wet, k_eq.txt,
+k_wet.txt). The load step is at the end of eq: the loaded runs either continue it (a restart: their time axis
+goes on from eq's) or start afresh from its last frame (their time from 0).
 M = d_sigma H0 / s_dry (the dry packing's settlement under the same step), k from the network under an
 imposed pressure drop (densus_permeability, equilibrated packing), c_v = k M / eta, T_v = c_v t / H0^2
 (one-sided drainage: the drainage length is the full height). Terzaghi (docs/pore_flow.md section 7):
@@ -19,9 +22,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "python"))
-from densus_analysis import Run  # noqa: E402
+from densus_analysis import Run, series_dir  # noqa: E402
 
-out, fig_path = sys.argv[1], sys.argv[2]
+out, fig_path = series_dir(sys.argv[1], "terzaghi"), sys.argv[2]
 
 
 def obs(run, names):
@@ -44,10 +47,10 @@ def k_of(state):
 
 # Load step: the end of the equilibration run (its last row), at 750 Pa -> 1500 Pa.
 t_eq, eq = obs("eq", ["H", "T_y"])
-t0 = t_eq[-1]
+summ = json.load(open(f"{out}/wet/summary.json"))
+t0 = t_eq[-1] if summ.get("restart_from") else 0.0
 sig0 = float(np.mean(eq["T_y"][-20:]))
 H0 = float(eq["H"][-1])
-summ = json.load(open(f"{out}/wet/summary.json"))
 sig1, eta = summ["normal_stress"], summ["viscosity"]
 dsig = sig1 - 750.0
 
