@@ -1,7 +1,7 @@
 #!/bin/sh
 # DEM-PFV cost at N = 1000, densus against YADE's FlowEngine on the same packing, interleaved REPS times
 # (the machine is shared: compare medians). Usage: bench/peers/pfv_cost.sh PACK.h5 [REPS] [STEPS]
-# PACK.h5: the confined packing of bench/sweeps/pfv_transient.sh (OUT/pack/run.h5).
+# PACK.h5: the confined packing of `tools/sweep grid pfv_transient --out OUT` (OUT/runs/pack/pfv/run.h5).
 # DENSUS_BASE=/path/to/densus also runs that binary (an older build) in the interleave, for an A/B;
 # YADE=0 skips the peer. LUB=1 (default) also runs the full model on both sides: densus's shear_pfv.toml
 # as it is and YADE's FlowEngine with Law2_ScGeom_ImplicitLubricationPhys (bench/peers/yade_flow.py lub),

@@ -7,7 +7,7 @@
 # lubrication off (contacts + flow), --threads 1 and 2, fluid.rebuild_lag 0 and LAG (default 25). YADE:
 # bench/peers/yade_flow.py, -j 1 and 2, remeshing every 1000 steps (its default meshUpdateInterval) and
 # every REMESH steps (default 50, about densus's rate in this transient); YADE's background remesh
-# (FlowEngine.multithread = True) crashed here (segmentation fault, 2026-12-22), so it remeshes in its step. PACK.h5: the confined packing of bench/sweeps/pfv_transient.sh (OUT/pack/run.h5). Run on an
+# (FlowEngine.multithread = True) crashed here (segmentation fault, 2026-12-22), so it remeshes in its step. PACK.h5: the confined packing of `tools/sweep grid pfv_transient --out OUT` (OUT/runs/pack/pfv/run.h5). Run on an
 # idle machine: 2-thread wall times mean nothing when other jobs share the cores.
 set -eu
 pack=${1:?usage: pfv_threads.sh PACK.h5 [REPS] [STEPS] [LAG]}

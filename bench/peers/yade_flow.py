@@ -1,8 +1,8 @@
 # YADE 2023.02a FlowEngine peer of densus's DEM-PFV step, for timing on the same machine.
 #   yade -n -j 1 -x bench/peers/yade_flow.py RUN.h5 STEPS DT [lub ETA]
 # RUN.h5: a densus run.h5 of the confined packing (its first frame), e.g. the pack of
-# bench/sweeps/pfv_transient.sh. Same spheres in the same box, but YADE's FlowEngine is not periodic
-# (its periodic engine aborted at the first remesh here): six aabb walls close the box, p = 0 on
+# `tools/sweep grid pfv_transient` (OUT/runs/pack/pfv/run.h5). Same spheres in the same box, but YADE's
+# FlowEngine is not periodic (its periodic engine aborted at the first remesh here): six aabb walls close the box, p = 0 on
 # the top wall (y max), no flux elsewhere, CHOLMOD (useSolver = 3), alpha = permeabilityFactor = 100,
 # eta = 0.1 Pa s. The spheres get the affine shear velocity of the plates (V/2 = 1.5 m/s at the walls)
 # plus a random fluctuation (0.1 m/s per component, seeded; affine simple shear alone changes no volume),
