@@ -280,7 +280,8 @@ if(DENSUS_TESTS)
       set_tests_properties(python_module PROPERTIES TIMEOUT 300
                            ENVIRONMENT "DENSUS_PYTHON=${CMAKE_CURRENT_BINARY_DIR}/python;DENSUS=$<TARGET_FILE:densus>")
     endif()
-    # tools/reproduce: the rerun rules with a stand-in binary, and the quick paper workflow's plan (-n).
+    # tools/reproduce: the rerun rules and the named grids (their points, plans, restarts, failing and derived
+    # points) with a stand-in binary, and the quick paper workflow's plan (-n).
     add_test(NAME reproduce_workflow
              COMMAND ${DENSUS_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/tests/reproduce
                      -t ${CMAKE_CURRENT_SOURCE_DIR}/tests/reproduce)
@@ -292,6 +293,10 @@ if(DENSUS_TESTS)
     # tools/sweep with the real binary: a two-point sweep (N = 150), its sweep.csv and its plot read back.
     add_test(NAME sweep_plot COMMAND ${DENSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/sweep/test_sweep_plot.py)
     set_tests_properties(sweep_plot PROPERTIES TIMEOUT 300 ENVIRONMENT "DENSUS=$<TARGET_FILE:densus>;MPLBACKEND=Agg")
+    # tools/sweep grid with the real binary at N = 60: stability (a refused case, the run.h5 checks), a continued
+    # chain of the fast sweep (its derived rate), pfv_transient continued by restart.
+    add_test(NAME sweep_grid COMMAND ${DENSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/sweep/test_sweep_grid.py)
+    set_tests_properties(sweep_grid PROPERTIES TIMEOUT 300 ENVIRONMENT "DENSUS=$<TARGET_FILE:densus>;MPLBACKEND=Agg")
     # run.xdmf read back by the reference XDMF 3 library (Debian libxdmf-dev, serial build).
     find_path(XDMF_INCLUDE Xdmf.hpp)
     # The serial build of the library (Debian installs it beside an MPI one, in <libdir>/xdmf/serial).
