@@ -9,7 +9,7 @@ import h5py
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-from densus_analysis import Run  # noqa: E402
+from densus_analysis import Run, series_dir  # noqa: E402
 
 
 def write(path):
@@ -89,6 +89,16 @@ class ReadBack(unittest.TestCase):
         fl = self.run.fluid(0)
         self.assertEqual(fl["vertices"].shape, (2, 4))
         self.assertEqual(list(fl["vertices"][1]), [0, 1, 2, -2])
+
+
+
+class SeriesDir(unittest.TestCase):
+    def test_a_workflows_directory_or_the_runs_themselves(self):
+        with tempfile.TemporaryDirectory() as d:
+            self.assertEqual(series_dir(d, "ablation"), d)  # a directory of runs
+            os.makedirs(os.path.join(d, "runs", "ablation"))
+            self.assertEqual(series_dir(d, "ablation"), os.path.join(d, "runs", "ablation"))
+            self.assertEqual(series_dir(d, "lub_dt"), d)
 
 
 if __name__ == "__main__":
