@@ -44,25 +44,19 @@ void single_threaded_blas() {
   (void)done;
 }
 
-// The blocks of an LLt factor (supernodal: one per supernode; simplicial: one per column) for FactorSolve;
-// none for an LDLt factor (its solve stays CHOLMOD's).
+// The blocks of a supernodal factor, one per supernode, for FactorSolve; none for a simplicial one, whose
+// solve stays CHOLMOD's (at N = 1000, where CHOLMOD picks it, that solve is the fastest on one thread and
+// the step's loops keep to one thread while a lagged build runs: bench/results/pore_flow.md, "Cost").
 std::vector<FactorBlock> factor_blocks(const cholmod_factor& L) {
   std::vector<FactorBlock> blocks;
-  if (!L.is_ll || L.xtype != CHOLMOD_REAL || L.itype != CHOLMOD_INT) return blocks;
+  if (!L.is_super || !L.is_ll || L.xtype != CHOLMOD_REAL || L.itype != CHOLMOD_INT) return blocks;
   const auto* x = static_cast<const double*>(L.x);
-  if (L.is_super) {
-    const auto* super = static_cast<const int*>(L.super);
-    const auto* pi = static_cast<const int*>(L.pi);
-    const auto* px = static_cast<const int*>(L.px);
-    const auto* s = static_cast<const int*>(L.s);
-    for (std::size_t k = 0; k < L.nsuper; ++k)
-      blocks.push_back({super[k], super[k + 1] - super[k], pi[k + 1] - pi[k], s + pi[k], x + px[k]});
-  } else {
-    const auto* p = static_cast<const int*>(L.p);
-    const auto* i = static_cast<const int*>(L.i);
-    const auto* nz = static_cast<const int*>(L.nz);
-    for (std::size_t j = 0; j < L.n; ++j) blocks.push_back({int32_t(j), 1, nz[j], i + p[j], x + p[j]});
-  }
+  const auto* super = static_cast<const int*>(L.super);
+  const auto* pi = static_cast<const int*>(L.pi);
+  const auto* px = static_cast<const int*>(L.px);
+  const auto* s = static_cast<const int*>(L.s);
+  for (std::size_t k = 0; k < L.nsuper; ++k)
+    blocks.push_back({super[k], super[k + 1] - super[k], pi[k + 1] - pi[k], s + pi[k], x + px[k]});
   return blocks;
 }
 
@@ -70,7 +64,7 @@ struct PressureSolver::Impl {
   Cholmod llt;
   bool ok = false;
   std::size_t n = 0;
-  FactorSolve sweeps;  // the factor's own sweeps on the run's threads (LLt factors)
+  FactorSolve sweeps;  // the factor's own sweeps on the run's threads (supernodal factors)
   bool own_sweeps = false;
 };
 
@@ -101,13 +95,15 @@ SolverReport PressureSolver::factorize(std::size_t n, std::span<const int32_t> r
   A.setFromTriplets(t.begin(), t.end());
   auto& f = impl_->llt;
   // The first attempt: nested dissection (METIS) and LLt, so that a matrix that is not positive definite
-  // fails and is reported; supernodal (CHOLMOD's default supernodal_switch), whose dense blocks the solve's
-  // own sweeps (flow/factor_solve.hpp) run through Eigen's vector kernels and split over the threads.
-  // Measured (bench/bench_pressure_solve.cpp; bench/results/pore_flow.md, "Cost"): METIS has 0.69 times
-  // AMD's fill at N = 1000; against the simplicial factor, the supernodal one is 1.2 times slower to
-  // factorise at N = 1000 (66 against 54 ms) and faster from N = 3000 (251 against 325 ms; 10-14 times at
-  // N = 8000), and its sweeps are 1.6-2 times faster on one thread (0.33 against 0.52 ms at N = 1000).
-  // A CHOLMOD built without METIS gets its default orderings (AMD first).
+  // fails and is reported; simplicial below 250 factorisation flops per nonzero of L, supernodal above
+  // (CHOLMOD's supernodal_switch, default 40). Measured (bench/bench_pressure_solve.cpp; bench/results/
+  // pore_flow.md, "Cost"): at N = 1000 (184 flops per nonzero) METIS has 0.69 times AMD's fill, and
+  // CHOLMOD's simplicial solve of one right-hand side is faster than the supernodal one (0.26 against
+  // 0.33 ms; no BLAS call per supernode, no padding) and its factorisation cheaper (41 against 59 ms in the
+  // run); at N = 3000 (391) the supernodal factorisation is the cheaper (257 against 317 ms) and its solve
+  // on two threads 1.5 times faster; at N = 8000 (753) the simplicial factorisation is 10-14 times slower.
+  // A supernodal factor is solved by the sweeps of flow/factor_solve.hpp on the run's threads. A CHOLMOD
+  // built without METIS gets its default orderings (AMD first).
   bool metis = true;
   auto attempt = [&](Eigen::CholmodMode mode, double relative_shift, const char* name) {
     const double shift = relative_shift * dmax;
@@ -119,6 +115,7 @@ SolverReport PressureSolver::factorize(std::size_t n, std::span<const int32_t> r
       c.final_super = 1;
     }
     c.final_ll = mode != Eigen::CholmodLDLt;  // a simplicial factor is computed in this form
+    c.supernodal_switch = 250;
     c.nmethods = metis ? 1 : 0;
     c.method[0].ordering = CHOLMOD_METIS;
     c.postorder = 1;

@@ -106,17 +106,18 @@ TEST(FactorSolve, SupernodalSweepsSolveTheSystemWithTheSameBitsOnAnyThreadCount)
   EXPECT_EQ(std::memcmp(x[0].data(), again.data(), L.n * sizeof(double)), 0);
 }
 
-// A 2D network: CHOLMOD's simplicial factor (one block per column), split into many small tasks.
-TEST(FactorSolve, SimplicialSweepsSolveTheSystem) {
+// The same network split into many small tasks (and so a larger top): still the system's solution, the same
+// bits on 1 and 2 threads.
+TEST(FactorSolve, ManySmallTasksSolveTheSystem) {
   const double share = FactorSolve::max_task_share;
   FactorSolve::max_task_share = 1.0 / 64;
-  const Laplacian L = grid(40, 2, 3);
+  const Laplacian L = grid(26, 3, 3);
   PressureSolver s;
   const SolverReport rep = s.factorize(L.n, L.row, L.col, L.val);
   FactorSolve::max_task_share = share;
   ASSERT_TRUE(rep.ok);
-  EXPECT_EQ(rep.method, "simplicial LLt");
-  EXPECT_GE(rep.sweep_tasks, 8);
+  EXPECT_EQ(rep.method, "supernodal LLt");
+  EXPECT_GE(rep.sweep_tasks, 16);
   const std::vector<double> b = random_rhs(L.n, 4);
   std::vector<double> x[2];
   for (int t = 1; t <= 2; ++t) {
@@ -126,6 +127,20 @@ TEST(FactorSolve, SimplicialSweepsSolveTheSystem) {
     EXPECT_LT(backward_error(L, x[t - 1], b), 1e-14) << t << " threads";
   }
   EXPECT_EQ(std::memcmp(x[0].data(), x[1].data(), L.n * sizeof(double)), 0);
+}
+
+// A 2D network: CHOLMOD's simplicial factor, solved by CHOLMOD itself.
+TEST(FactorSolve, SimplicialFactorKeepsCholmodsSolve) {
+  const Laplacian L = grid(40, 2, 5);
+  PressureSolver s;
+  const SolverReport rep = s.factorize(L.n, L.row, L.col, L.val);
+  ASSERT_TRUE(rep.ok);
+  EXPECT_EQ(rep.method, "simplicial LLt");
+  EXPECT_EQ(rep.sweep_tasks, 0);
+  const std::vector<double> b = random_rhs(L.n, 6);
+  std::vector<double> x(L.n);
+  s.solve(b, x);
+  EXPECT_LT(backward_error(L, x, b), 1e-14);
 }
 
 // A hand-made factor: L = [[2, 0, 0], [1, 3, 0], [0, 2, 4]] in blocks {column 0} and {columns 1-2}, with the
