@@ -13,8 +13,10 @@ constexpr double deg = M_PI / 180.0;
 
 Settings derive_settings(const Scene& s) {
   Settings t;
+  // The keys bound to a member (scene_schema: KeySpec::fill); the code below derives the others.
+  for (const KeySpec& k : scene_schema())
+    if (k.fill) k.fill(t, s.value(k.key));
   t.scene_name = s.name;
-  t.density = s.real("particles.density");
   const double rmin = s.real("particles.radius_min"), rmax = s.real("particles.radius_max");
   const bool explicit_particles =
       s.has("particles.inline") || (s.has("particles.file") && !s.text("particles.file").empty());
@@ -23,31 +25,13 @@ Settings derive_settings(const Scene& s) {
     throw SceneError(s.at("particles.radius_min") + "radius_min " + std::to_string(rmin) + " exceeds radius_max " +
                      std::to_string(rmax));
   t.particles = t.generated ? std::size_t(s.integer("particles.count")) : 0;
-  t.contact.kn_over_r = s.real("contact.stiffness_over_radius");
-  t.contact.ks_ratio = s.real("contact.stiffness_ratio");
   t.contact.tan_phi = std::tan(s.real("contact.friction_deg") * deg);
-  t.contact.roughness = s.real("contact.roughness");
-  t.damping = s.real("contact.damping");
-  t.prepare = s.flag("prepare.enabled");
-  t.prepare_damping = s.real("prepare.damping");
   t.prepare_tan_phi =
       std::tan((s.has("prepare.friction_deg") ? s.real("prepare.friction_deg") : s.real("contact.friction_deg")) * deg);
-  t.prepare_plate_speed = s.real("prepare.plate_speed");
-  t.prepare_tol = s.real("prepare.stress_tolerance");
-  t.prepare_unbalanced = s.real("prepare.unbalanced");
-  t.prepare_max_steps = s.integer("prepare.max_steps");
-  t.skin = s.real("neighbours.skin");
-  t.reorder = s.flag("neighbours.reorder");
-  t.normal_stress = s.real("shear.normal_stress");
-  t.servo = s.flag("shear.servo");
-  t.initial_profile = s.flag("shear.initial_profile");
-  t.plate_mass = s.real("shear.plate_mass");
-  t.glue_gap = s.real("shear.glue_gap");
   const std::string boundary = s.text("shear.boundary");
   if (boundary != "plates" && boundary != "lees_edwards")
     throw SceneError(s.at("shear.boundary") + "expected \"plates\" or \"lees_edwards\", got \"" + boundary + "\"");
   t.lees_edwards = boundary == "lees_edwards";
-  t.le_servo_rate = s.real("shear.le_servo_rate");
   const std::string rate_control = s.text("shear.rate_control");
   if (rate_control != "velocity" && rate_control != "rate")
     throw SceneError(s.at("shear.rate_control") + "expected \"velocity\" or \"rate\", got \"" + rate_control + "\"");
@@ -59,53 +43,28 @@ Settings derive_settings(const Scene& s) {
     t.steps = s.integer("run.steps");
   else
     t.strain = s.real("run.strain");
-  t.average_from = s.real("run.average_from_strain");
-  t.blocks = s.integer("run.blocks");
-  t.target_mu_err = s.real("run.target_mu_err");
-  t.target_mu_rel_err = s.real("run.target_mu_rel_err");
-  t.observe_interval = s.integer("run.observe_interval");
-  t.snapshot_interval = s.integer("run.snapshot_interval");
-  t.threads = s.integer("run.threads");
-  t.guard_overlap = s.real("run.guard_overlap");
-  t.warn_overlap = s.real("run.warn_overlap");
   // Set-up guard: a soft contact under a high stress compresses by ~ 4/kappa of a radius (kernels/guards.hpp).
   if (const GuardReport g = guard_stiffness_number(t.contact.kn_over_r, t.normal_stress); g.tripped())
     t.warnings.push_back(g.message());
-  t.progress = s.flag("output.progress");
-  t.energy_budget = s.flag("output.energy_budget");
-  t.pairs_interval = s.integer("output.pairs_interval");
   if ((t.servo || t.prepare) && !(t.normal_stress > 0))
     throw SceneError(s.at("shear.normal_stress") + "must be > 0 with the servo or the confinement on");
   t.lub.viscosity = t.viscosity;
-  t.lub.normal = s.flag("lubrication.normal");
-  t.lub.shear = s.flag("lubrication.shear");
-  t.lub.rolling = s.flag("lubrication.rolling");
-  t.lub.twisting = s.flag("lubrication.twisting");
-  t.lub.viscoelastic = s.flag("lubrication.viscoelastic");
   t.lub.roughness = t.contact.roughness;
-  t.lub.rolling_prefactor = s.real("lubrication.rolling_prefactor");
   t.lub.kn_over_r = t.contact.kn_over_r;
   const std::string reg = s.text("lubrication.regularisation");
   if (reg != "max" && reg != "shift")
     throw SceneError(s.at("lubrication.regularisation") + "expected \"max\" or \"shift\", got \"" + reg + "\"");
   t.lub.shift = reg == "shift";
-  t.lub.gap_floor = s.real("lubrication.gap_floor");
   const std::string integ = s.text("lubrication.integration");
   if (integ != "implicit" && integ != "explicit")
     throw SceneError(s.at("lubrication.integration") + "expected \"implicit\" or \"explicit\", got \"" + integ + "\"");
   t.lub.implicit = integ == "implicit";
-  t.lub.theta = s.real("lubrication.theta");
-  t.lub.tolerance = s.real("lubrication.tolerance");
-  t.lub.max_iterations = int(s.integer("lubrication.max_iterations"));
   const std::string mode = s.text("lubrication.pairs");
   if (mode != "triangulation" && mode != "cutoff")
     throw SceneError(s.at("lubrication.pairs") + "expected \"triangulation\" or \"cutoff\", got \"" + mode + "\"");
   t.lubrication = wet && (t.lub.normal || t.lub.shear || t.lub.rolling || t.lub.twisting);
   t.triangulation = t.lubrication && mode == "triangulation";
   t.lub.cutoff = t.lubrication && !t.triangulation ? s.real("lubrication.cutoff") : -1;
-  t.tri_rebuild_displacement = s.real("lubrication.rebuild_displacement");
-  t.tri_rebuild_interval = s.integer("lubrication.rebuild_interval");
-  t.lub_step_factor = s.real("lubrication.step_factor");
   t.fluid_coupling = s.flag("fluid.coupling") && wet;
   t.fluid_viscous_stress = s.flag("fluid.viscous_stress") && wet;
   if (t.fluid_coupling && t.lees_edwards)
@@ -114,25 +73,20 @@ Settings derive_settings(const Scene& s) {
                      "shear.boundary = \"lees_edwards\"");
   if (s.flag("fluid.coupling") && !wet)
     t.warnings.push_back("fluid.coupling is on but the fluid has no viscosity: the coupling is off");
-  t.flow.alpha = s.real("fluid.alpha");
   t.flow.viscosity = t.viscosity;
   const char* side[2] = {"fluid.bottom", "fluid.top"};
   for (int b = 0; b < 2; ++b) {
     const std::string bc = s.text(side[b]);
     if (bc != "no_flux" && bc != "pressure")
       throw SceneError(s.at(side[b]) + "expected \"no_flux\" or \"pressure\", got \"" + bc + "\"");
-    t.flow.bc[b] = {bc == "pressure", s.real(std::string(side[b]) + "_pressure")};
+    t.flow.bc[b].pressure = bc == "pressure";
   }
-  t.flow.clamp_lo = s.real("fluid.conductance_floor");
-  t.flow.clamp_hi = s.real("fluid.conductance_ceiling");
   const std::string rebuild = s.text("fluid.rebuild");
   if (rebuild != "displacement" && rebuild != "edges")
     throw SceneError(s.at("fluid.rebuild") + "expected \"displacement\" or \"edges\", got \"" + rebuild + "\"");
   t.flow_rebuild_edges = rebuild == "edges";
-  t.flow_rebuild_lag = s.integer("fluid.rebuild_lag");
   if (t.flow_rebuild_lag > 0 && !t.flow_rebuild_edges)
     throw SceneError(s.at("fluid.rebuild_lag") + "a lagged network build needs fluid.rebuild = \"edges\"");
-  t.flow.gradient = {s.real("fluid.gradient_x"), 0, s.real("fluid.gradient_z")};
   return t;
 }
 

@@ -12,7 +12,9 @@ namespace densus {
 
 struct Scene;  // ecs/io/scene.hpp
 
-// Typed settings derived from a scene (what `densus check` prints).
+// Typed settings derived from a scene (what `densus check` prints). A scene key either fills one member, named
+// by its schema entry (ecs/io/scene_schema.cpp, KeySpec::fill), or is derived by hand in derive_settings or
+// derive_from_particles (the schema entry says `derived`).
 struct Settings {
   std::string scene_name;
   std::size_t particles = 0;
@@ -66,9 +68,12 @@ struct Settings {
   double guard_overlap = 0.25;  // largest delta/a before the overlap guard stops the run (run.guard_overlap)
   double warn_overlap = 0.25;   // delta/a above which the run warns once and goes on (run.warn_overlap)
   std::vector<std::string> warnings;
+  // Member by member (the scene-key tests compare the settings two scenes give).
+  bool operator==(const Settings&) const = default;
 };
 
-// The scene-only part (no particles needed); derive_from_particles (ecs/time_step.hpp) completes it.
+// The scene-only part (no particles needed): the keys bound in the schema, then the derived ones;
+// derive_from_particles (ecs/time_step.hpp) completes it.
 Settings derive_settings(const Scene& scene);
 std::string describe(const Settings& s);  // `densus check` text
 // A strain cap (run.strain) at or before the start of the averaging window (run.average_from_strain) leaves no

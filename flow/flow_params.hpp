@@ -8,6 +8,7 @@ namespace densus {
 struct PlateBc {
   bool pressure = false;  // imposed pressure (Dirichlet on the pores touching the plate) or no flux
   double value = 0;
+  bool operator==(const PlateBc&) const = default;
 };
 
 struct FlowParams {
@@ -21,6 +22,7 @@ struct FlowParams {
   // centres together).
   double clamp_lo = 1e-4, clamp_hi = 1e4, min_length = 1e-3;
   bool viscous_drag = true;  // false: the pressure (buoyancy-like) part of the fluid force only
+  bool operator==(const FlowParams&) const = default;
 };
 
 }  // namespace densus

@@ -10,6 +10,7 @@ struct ContactParams {
   double tan_phi = 0.5773502691896257;
   double roughness = 0.035;
   double dt = 1e-4;
+  bool operator==(const ContactParams&) const = default;
 };
 
 }  // namespace densus

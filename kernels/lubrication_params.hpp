@@ -21,6 +21,7 @@ struct LubricationParams {
   double theta = 0.5;        // 0.5 midpoint (second order), 1 backward Euler
   double tolerance = 1e-2;   // conjugate gradient: velocity error M^-1 r relative to the step's x (kinetic-energy norm)
   int max_iterations = 500;  // beyond it the step fails with a diagnostic
+  bool operator==(const LubricationParams&) const = default;
 };
 
 }  // namespace densus

@@ -295,6 +295,10 @@ std::string Scene::text(const std::string& key) const {
   return std::get<std::string>(lookup(*this, key, v));
 }
 const Rows& Scene::rows(const std::string& key) const { return std::get<Rows>(values.at(key)); }
+Value Scene::value(const std::string& key) const {
+  Value v;
+  return lookup(*this, key, v);
+}
 
 std::string Scene::at(const std::string& key) const {
   auto it = where.find(key);

@@ -1,5 +1,6 @@
 // Scene files: TOML (toml++) validated against one schema (scene_schema.cpp), resolved to a flat
-// map "section.key" -> value. Every error names the file, the line and the key.
+// map "section.key" -> value. Every error names the file, the line and the key. The schema also says which
+// Settings member each key fills (KeySpec::fill).
 #pragma once
 #include <cstdint>
 #include <map>
@@ -16,8 +17,19 @@ struct SceneError : std::runtime_error {
 
 enum class KeyType { boolean, integer, real, string, rows };
 
+using Rows = std::vector<std::vector<double>>;
+using Value = std::variant<bool, int64_t, double, std::string, Rows>;
+
+struct Settings;  // ecs/settings.hpp
+// How a key reaches the Settings: the setter of the one member it fills with its value (derive_settings applies
+// every setter), or `derived`: explicit code reads the key (a conversion, a string choice, a key that depends on
+// others; in derive_settings, or in derive_from_particles for the particle-dependent ones).
+using Fill = void (*)(Settings&, const Value&);
+inline constexpr Fill derived = nullptr;
+
 struct KeySpec {
   const char* key;  // "section.key"
+  Fill fill;        // the Settings member it fills, or `derived`
   KeyType type;
   const char* def;  // default as TOML text ("" for none: the key is optional with no value)
   double min, max;  // range for integer and real keys (inclusive)
@@ -28,9 +40,6 @@ struct KeySpec {
 
 const std::vector<KeySpec>& scene_schema();
 const KeySpec* find_key(const std::string& key);
-
-using Rows = std::vector<std::vector<double>>;
-using Value = std::variant<bool, int64_t, double, std::string, Rows>;
 
 struct Scene {
   std::string file;                          // where it came from (for messages)
@@ -44,6 +53,7 @@ struct Scene {
   double real(const std::string& key) const;
   std::string text(const std::string& key) const;
   const Rows& rows(const std::string& key) const;
+  Value value(const std::string& key) const;  // of any type (the default when unset)
   // "file:line: key 'k': " prefix for errors about a key's value
   std::string at(const std::string& key) const;
 
