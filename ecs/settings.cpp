@@ -17,7 +17,7 @@ Settings derive_settings(const Scene& s) {
   for (const KeySpec& k : scene_schema())
     if (k.fill) k.fill(t, s.value(k.key));
   t.scene_name = s.name;
-  const double rmin = s.real("particles.radius_min"), rmax = s.real("particles.radius_max");
+  const double rmin = t.draw_radius_min, rmax = t.draw_radius_max;
   const bool explicit_particles =
       s.has("particles.inline") || (s.has("particles.file") && !s.text("particles.file").empty());
   t.generated = !explicit_particles;

@@ -19,7 +19,14 @@ struct Settings {
   std::string scene_name;
   std::size_t particles = 0;
   bool generated = true;
-  double density = 0, radius_mean = 0, radius_max = 0;
+  double density = 0, radius_mean = 0, radius_max = 0;  // the mean and largest radius of the particles
+  // A generated packing (ecs/setup.cpp): the seed, the uniform range of the radii drawn (particles.radius_min,
+  // radius_max), the loose packing's solid fraction, and the box (a size 0 is derived from the solid volume,
+  // box.solid_fraction and box.aspect).
+  int64_t seed = 1;
+  double draw_radius_min = 0, draw_radius_max = 0, initial_solid_fraction = 0;
+  double box_length_x = 0, box_length_z = 0, box_height = 0, box_solid_fraction = 0, box_aspect = 0;
+  double step_factor = 0;  // time.step_factor: dt = factor * the contact limit (unless time.dt is given)
   ContactParams contact;
   double damping = 0;
   double prepare_damping = 0, prepare_tan_phi = 0, prepare_plate_speed = 0, prepare_tol = 0, prepare_unbalanced = 0;

@@ -18,10 +18,10 @@ namespace densus {
 namespace {
 // The box of a generated packing of solid volume vs: L_x from box.solid_fraction and box.aspect, L_z = L_x and
 // the initial gap from particles.initial_solid_fraction, each unless the scene gives it.
-void size_generated_box(const Scene& s, double vs, double& Lx, double& Lz, double& H) {
-  if (Lx == 0) Lx = std::cbrt(vs / (s.real("box.solid_fraction") * s.real("box.aspect")));
+void size_generated_box(const Settings& set, double vs, double& Lx, double& Lz, double& H) {
+  if (Lx == 0) Lx = std::cbrt(vs / (set.box_solid_fraction * set.box_aspect));
   if (Lz == 0) Lz = Lx;
-  if (H == 0) H = vs / (s.real("particles.initial_solid_fraction") * Lx * Lz);
+  if (H == 0) H = vs / (set.initial_solid_fraction * Lx * Lz);
 }
 }  // namespace
 
@@ -40,10 +40,9 @@ RadiusDraws draw_radii(uint64_t seed, std::size_t n, double rmin, double rmax) {
 }
 
 RadiusDraws setup_without_packing(const Scene& s, Settings& set, World& w) {
-  const RadiusDraws d = draw_radii(uint64_t(s.integer("particles.seed")), set.particles,
-                                   s.real("particles.radius_min"), s.real("particles.radius_max"));
-  double Lx = s.real("box.length_x"), Lz = s.real("box.length_z"), H = s.real("box.height");
-  size_generated_box(s, d.solid_volume, Lx, Lz, H);
+  const RadiusDraws d = draw_radii(uint64_t(set.seed), set.particles, set.draw_radius_min, set.draw_radius_max);
+  double Lx = set.box_length_x, Lz = set.box_length_z, H = set.box_height;
+  size_generated_box(set, d.solid_volume, Lx, Lz, H);
   w = World{};
   w.box = {Lx, Lz};
   if (set.lees_edwards) w.box.Ly = H;
@@ -77,16 +76,15 @@ void setup_particles(const Scene& s, Settings& set, World& w,
   Particles& p = w.p;
   p = Particles{};
   const double rho = set.density;
-  double Lx = s.real("box.length_x"), Lz = s.real("box.length_z"), H = s.real("box.height");
+  double Lx = set.box_length_x, Lz = set.box_length_z, H = set.box_height;
   if (set.generated) {
     const std::size_t n = set.particles;
     say("drawing " + std::to_string(n) + " radii");
-    const auto radii = random_radii(uint64_t(s.integer("particles.seed")), n, s.real("particles.radius_min"),
-                                    s.real("particles.radius_max"));
-    size_generated_box(s, solid_volume(radii), Lx, Lz, H);
+    const auto radii = random_radii(uint64_t(set.seed), n, set.draw_radius_min, set.draw_radius_max);
+    size_generated_box(set, solid_volume(radii), Lx, Lz, H);
     w.box = {Lx, Lz};
     say("placing " + std::to_string(n) + " spheres (random loose packing)");
-    const auto pos = random_loose_packing(uint64_t(s.integer("particles.seed")), radii, w.box, 0, H, poll);
+    const auto pos = random_loose_packing(uint64_t(set.seed), radii, w.box, 0, H, poll);
     say("building the particle components");
     // Reserved: grown by p.add alone, the vectors would hold up to twice their size (10^7 spheres: 1.5 GB more).
     for (auto* v : {&p.pos, &p.vel, &p.omega, &p.force, &p.torque}) v->reserve(n);

@@ -240,7 +240,7 @@ void Simulation::run() {
       if (set_.prepare) {
         progress.expect_prepare_steps(
             preparation_steps(set_, solid_volume(w_.p.radius), w_.box.Lx, w_.box.Lz, w_.plates[1].y - w_.plates[0].y,
-                              scene_.real("box.solid_fraction")));
+                              set_.box_solid_fraction));
         progress.say("preparing: confining " + std::to_string(w_.p.size()) + " spheres under " +
                      std::to_string(set_.normal_stress) + " Pa");
         densus::confine(

@@ -92,7 +92,7 @@ void derive_from_particles(const Scene& s, const Particles& p, Settings& set) {
         lubrication_time_step(set.lub, p.radius, p.mass, p.inertia, rho, set.radius_max, set.contact.roughness);
     set.dt_lub = lt.dt;
     const long which = long(lt.which);
-    if (!s.has("time.dt") && set.lub_step_factor * set.dt_lub < s.real("time.step_factor") * dt_crit) {
+    if (!s.has("time.dt") && set.lub_step_factor * set.dt_lub < set.step_factor * dt_crit) {
       std::ostringstream l;
       l << "lubrication of particle " << p.id[which] << " at the smallest regularised gap (1/D = " << set.dt_lub
         << " s)";
@@ -114,9 +114,9 @@ void derive_from_particles(const Scene& s, const Particles& p, Settings& set) {
           "time.dt is above lubrication.step_factor / D_lub: viscous forces are limited by the "
           "implicit factor (check max_dt_D in the summary)");
   } else {
-    set.dt = std::min(s.real("time.step_factor") * dt_crit, set.lub_step_factor * set.dt_lub);
+    set.dt = std::min(set.step_factor * dt_crit, set.lub_step_factor * set.dt_lub);
   }
-  set.dt_prepare = s.real("time.step_factor") * dt_crit;
+  set.dt_prepare = set.step_factor * dt_crit;
   if (s.has("time.dt")) set.dt_prepare = set.dt;
 }
 

@@ -159,8 +159,8 @@ Sizing size_run(const Scene& scene, Simulation& sim, const RestartPoint* from) {
     z.H0 = sim.world().plates[1].y - sim.world().plates[0].y;
     vs = solid_volume(sim.world().p.radius);
   }
-  z.H1 = vs / (scene.real("box.solid_fraction") * z.box.Lx * z.box.Lz);
-  int64_t prepare = preparation_steps(z.set, vs, z.box.Lx, z.box.Lz, z.H0, scene.real("box.solid_fraction"));
+  z.H1 = vs / (z.set.box_solid_fraction * z.box.Lx * z.box.Lz);
+  int64_t prepare = preparation_steps(z.set, vs, z.box.Lx, z.box.Lz, z.H0, z.set.box_solid_fraction);
   double strain_done = 0;
   int64_t steps_done = 0;
   if (from) {
