@@ -209,6 +209,7 @@ if(DENSUS_TESTS)
     tests/test_contact.cpp
     tests/test_neighbours.cpp
     tests/test_scene.cpp
+    tests/test_scene_keys.cpp
     tests/test_guard_run.cpp
     tests/test_guard_warn.cpp
     tests/test_energy_budget.cpp
