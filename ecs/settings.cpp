@@ -91,10 +91,10 @@ Settings derive_settings(const Scene& s) {
 }
 
 void check_averaging_window(const Scene& s, const Settings& t) {
-  if (t.steps >= 0 || t.strain > t.average_from) return;
+  if (t.steps >= 0 || t.strain > t.average_from_strain) return;
   std::ostringstream e;
   e << s.at("run.strain") << "run.strain = " << t.strain
-    << " does not pass run.average_from_strain = " << t.average_from << " ("
+    << " does not pass run.average_from_strain = " << t.average_from_strain << " ("
     << (s.where.count("run.average_from_strain") ? s.where.at("run.average_from_strain") : std::string("its default"))
     << "): the averaging window would be empty. Raise run.strain or lower run.average_from_strain";
   throw SceneError(e.str());

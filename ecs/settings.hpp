@@ -28,8 +28,9 @@ struct Settings {
   double box_length_x = 0, box_length_z = 0, box_height = 0, box_solid_fraction = 0, box_aspect = 0;
   double step_factor = 0;  // time.step_factor: dt = factor * the contact limit (unless time.dt is given)
   ContactParams contact;
-  double damping = 0;
-  double prepare_damping = 0, prepare_tan_phi = 0, prepare_plate_speed = 0, prepare_tol = 0, prepare_unbalanced = 0;
+  double contact_damping = 0;  // Cundall local damping in the shear phase
+  double prepare_damping = 0, prepare_tan_phi = 0, prepare_plate_speed = 0, prepare_stress_tolerance = 0;
+  double prepare_unbalanced = 0;
   int64_t prepare_max_steps = 0;
   bool prepare = true;
   double skin = 0;
@@ -49,7 +50,7 @@ struct Settings {
   double plate_mass = 0, glue_gap = 0;
   double strain = 0;   // target strain (when steps < 0)
   int64_t steps = -1;  // fixed shear steps, or -1
-  double average_from = 0;
+  double average_from_strain = 0;
   int64_t blocks = 10, observe_interval = 200, snapshot_interval = 20000, threads = 0, pairs_interval = 0;
   bool progress = true;
   bool energy_budget = false;  // output.energy_budget: the shear's energy books (ecs/systems/energy.cpp)

@@ -150,7 +150,7 @@ RestState rest_state(const World& w) {
   return r;
 }
 bool stress_reached(const Settings& set, double Ty) {
-  return !(std::abs(Ty - set.normal_stress) > set.prepare_tol * set.normal_stress);
+  return !(std::abs(Ty - set.normal_stress) > set.prepare_stress_tolerance * set.normal_stress);
 }
 }  // namespace
 
@@ -169,7 +169,7 @@ std::string not_at_rest(const Settings& set, const World& w) {
                 "the top plate's stress T_y = %.4g Pa against the target shear.normal_stress = %.4g Pa (%swithin "
                 "prepare.stress_tolerance = %.3g of it%s), unbalanced force ratio %.4g against prepare.unbalanced = "
                 "%.4g (%s, %ld contacts)",
-                r.Ty, set.normal_stress, stress_reached(set, r.Ty) ? "" : "not ", set.prepare_tol,
+                r.Ty, set.normal_stress, stress_reached(set, r.Ty) ? "" : "not ", set.prepare_stress_tolerance,
                 r.Ty == 0 ? "; 0: the plate touches no sphere at this step" : "", r.unbalanced,
                 set.prepare_unbalanced, r.unbalanced < set.prepare_unbalanced ? "at rest" : "not at rest",
                 r.contacts);

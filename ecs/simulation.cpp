@@ -394,9 +394,9 @@ SteadyVerdict Simulation::write_summary(const std::string& status, const std::st
     if (strain && stop.steady.truncation.start < strain->size()) {
       stop.transient_strain = (*strain)[stop.steady.truncation.start];
       stop.window_to = strain->back();
-      if (stop.steady.truncation.detected) set.average_from = stop.transient_strain;
+      if (stop.steady.truncation.detected) set.average_from_strain = stop.transient_strain;
     }
-    stop.window_from = set.average_from;
+    stop.window_from = set.average_from_strain;
   }
   stop.reason = status == "ok" ? stop_reason_ : "";
   SummaryInput in{set, w_.obs, timings(), shear_wall, shear_steps_, w_.step, w_.p.size(), status, error};

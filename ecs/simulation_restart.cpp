@@ -38,11 +38,11 @@ void Simulation::apply_restart_changes(Progress& progress) {
       said += buf;
     }
     // after the restart strain: its own row is the last one of the earlier physics
-    const double from = std::max(set_.average_from, std::nextafter(w_.strain, INFINITY));
+    const double from = std::max(set_.average_from_strain, std::nextafter(w_.strain, INFINITY));
     std::snprintf(buf, sizeof buf, "; the averages start after strain %.6g (run.average_from_strain = %.6g)", from,
-                  set_.average_from);
+                  set_.average_from_strain);
     said += buf;
-    set_.average_from = from;
+    set_.average_from_strain = from;
     window_floor_ = w_.strain;
   }
   progress.say(said);

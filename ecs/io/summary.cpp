@@ -41,7 +41,7 @@ SteadyVerdict steady_verdict(const Settings& s, const Observables& o) {
   const std::vector<double>&strain = o["strain"], &mu = o["mu"];
   std::vector<double> ws, wx;
   for (std::size_t k = 0; k < mu.size() && k < strain.size(); ++k)
-    if (strain[k] >= s.average_from) {
+    if (strain[k] >= s.average_from_strain) {
       ws.push_back(strain[k]);
       wx.push_back(mu[k]);
     }
@@ -52,7 +52,7 @@ SteadyVerdict steady_verdict(const Settings& s, const Observables& o) {
     std::snprintf(b, sizeof b,
                   "no samples in the averaging window: the run ended at strain %.4g, before "
                   "run.average_from_strain = %.4g",
-                  strain.empty() ? 0.0 : strain.back(), s.average_from);
+                  strain.empty() ? 0.0 : strain.back(), s.average_from_strain);
     v.reason = b;
     return v;
   }
@@ -61,7 +61,7 @@ SteadyVerdict steady_verdict(const Settings& s, const Observables& o) {
     std::vector<double> ratio;
     for (std::size_t r = 0; r < o["T_y"].size(); ++r)
       ratio.push_back(o["T_y"][r] != 0 ? o["pore_pressure"][r] / o["T_y"][r] : 0.0);
-    v.pore_ratio = block_average(strain, ratio, s.average_from, s.blocks);
+    v.pore_ratio = block_average(strain, ratio, s.average_from_strain, s.blocks);
     if (v.pore_ratio.samples) {
       v.fluid_checked = true;
       v.fluid_relaxed = std::abs(v.pore_ratio.mean) <= std::max(0.02, 2 * v.pore_ratio.err);
@@ -112,7 +112,7 @@ SteadyVerdict write_summary_json(const std::string& path, const SummaryInput& in
   j["shear_rate"] = s.shear_rate;
   j["rate_control"] = s.hold_rate ? "rate" : "velocity";  // shear.rate_control
   j["viscosity"] = s.viscosity;
-  j["average_from_strain"] = s.average_from;
+  j["average_from_strain"] = s.average_from_strain;
   if (in.restart) {  // a continued run: where from, and every accepted change (ecs/io/restart_plan.hpp)
     const RestartPlan& r = *in.restart;
     j["restart_from"] = r.point.files.run;
@@ -142,7 +142,7 @@ SteadyVerdict write_summary_json(const std::string& path, const SummaryInput& in
   }
   auto avg = [&](const std::string& name) {
     if (!have) return BlockMean{NAN, NAN, 0};
-    return block_average(o["strain"], o[name], s.average_from, s.blocks);
+    return block_average(o["strain"], o[name], s.average_from_strain, s.blocks);
   };
   auto mean = [](const BlockMean& b) { return b.samples ? b.mean : NAN; };
   const BlockMean mu = avg("mu"), phi = avg("phi"), Ty = avg("T_y"), Tx = avg("T_x"), phib = avg("phi_bulk");

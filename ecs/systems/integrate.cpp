@@ -18,7 +18,7 @@ extern const System integrate{
       World& w = c.world;
       IntegrateParams ip;
       ip.dt = w.dt;
-      ip.damping = w.phase == Phase::prepare ? c.settings.prepare_damping : c.settings.damping;
+      ip.damping = w.phase == Phase::prepare ? c.settings.prepare_damping : c.settings.contact_damping;
       ip.plate_vel[0] = w.plates[0].vel;
       ip.plate_vel[1] = w.plates[1].vel;
       const long bad = densus::integrate(w.box, ip, w.p.pos, w.p.vel, w.p.omega, w.p.force, w.p.torque, w.p.mass,
