@@ -23,7 +23,7 @@ struct Settings {
   // A generated packing (ecs/setup.cpp): the seed, the uniform range of the radii drawn (particles.radius_min,
   // radius_max), the loose packing's solid fraction, and the box (a size 0 is derived from the solid volume,
   // box.solid_fraction and box.aspect).
-  int64_t seed = 1;
+  int64_t seed = 0;
   double draw_radius_min = 0, draw_radius_max = 0, initial_solid_fraction = 0;
   double box_length_x = 0, box_length_z = 0, box_height = 0, box_solid_fraction = 0, box_aspect = 0;
   double step_factor = 0;  // time.step_factor: dt = factor * the contact limit (unless time.dt is given)
