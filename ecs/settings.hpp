@@ -12,15 +12,25 @@ namespace densus {
 
 struct Scene;  // ecs/io/scene.hpp
 
-// Typed settings derived from a scene (what `densus check` prints).
+// Typed settings derived from a scene (what `densus check` prints). A scene key either fills one member, named
+// by its schema entry (ecs/io/scene_schema.cpp, KeySpec::fill), or is derived by hand in derive_settings or
+// derive_from_particles (the schema entry says `derived`).
 struct Settings {
   std::string scene_name;
   std::size_t particles = 0;
   bool generated = true;
-  double density = 0, radius_mean = 0, radius_max = 0;
+  double density = 0, radius_mean = 0, radius_max = 0;  // the mean and largest radius of the particles
+  // A generated packing (ecs/setup.cpp): the seed, the uniform range of the radii drawn (particles.radius_min,
+  // radius_max), the loose packing's solid fraction, and the box (a size 0 is derived from the solid volume,
+  // box.solid_fraction and box.aspect).
+  int64_t seed = 0;
+  double draw_radius_min = 0, draw_radius_max = 0, initial_solid_fraction = 0;
+  double box_length_x = 0, box_length_z = 0, box_height = 0, box_solid_fraction = 0, box_aspect = 0;
+  double step_factor = 0;  // time.step_factor: dt = factor * the contact limit (unless time.dt is given)
   ContactParams contact;
-  double damping = 0;
-  double prepare_damping = 0, prepare_tan_phi = 0, prepare_plate_speed = 0, prepare_tol = 0, prepare_unbalanced = 0;
+  double contact_damping = 0;  // Cundall local damping in the shear phase
+  double prepare_damping = 0, prepare_tan_phi = 0, prepare_plate_speed = 0, prepare_stress_tolerance = 0;
+  double prepare_unbalanced = 0;
   int64_t prepare_max_steps = 0;
   bool prepare = true;
   double skin = 0;
@@ -40,7 +50,7 @@ struct Settings {
   double plate_mass = 0, glue_gap = 0;
   double strain = 0;   // target strain (when steps < 0)
   int64_t steps = -1;  // fixed shear steps, or -1
-  double average_from = 0;
+  double average_from_strain = 0;
   int64_t blocks = 10, observe_interval = 200, snapshot_interval = 20000, threads = 0, pairs_interval = 0;
   bool progress = true;
   bool energy_budget = false;  // output.energy_budget: the shear's energy books (ecs/systems/energy.cpp)
@@ -66,9 +76,12 @@ struct Settings {
   double guard_overlap = 0.25;  // largest delta/a before the overlap guard stops the run (run.guard_overlap)
   double warn_overlap = 0.25;   // delta/a above which the run warns once and goes on (run.warn_overlap)
   std::vector<std::string> warnings;
+  // Member by member (the scene-key tests compare the settings two scenes give).
+  bool operator==(const Settings&) const = default;
 };
 
-// The scene-only part (no particles needed); derive_from_particles (ecs/time_step.hpp) completes it.
+// The scene-only part (no particles needed): the keys bound in the schema, then the derived ones;
+// derive_from_particles (ecs/time_step.hpp) completes it.
 Settings derive_settings(const Scene& scene);
 std::string describe(const Settings& s);  // `densus check` text
 // A strain cap (run.strain) at or before the start of the averaging window (run.average_from_strain) leaves no

@@ -19,10 +19,10 @@ namespace densus {
 namespace {
 // The box of a generated packing of solid volume vs: L_x from box.solid_fraction and box.aspect, L_z = L_x and
 // the initial gap from particles.initial_solid_fraction, each unless the scene gives it.
-void size_generated_box(const Scene& s, double vs, double& Lx, double& Lz, double& H) {
-  if (Lx == 0) Lx = std::cbrt(vs / (s.real("box.solid_fraction") * s.real("box.aspect")));
+void size_generated_box(const Settings& set, double vs, double& Lx, double& Lz, double& H) {
+  if (Lx == 0) Lx = std::cbrt(vs / (set.box_solid_fraction * set.box_aspect));
   if (Lz == 0) Lz = Lx;
-  if (H == 0) H = vs / (s.real("particles.initial_solid_fraction") * Lx * Lz);
+  if (H == 0) H = vs / (set.initial_solid_fraction * Lx * Lz);
 }
 }  // namespace
 
@@ -41,10 +41,9 @@ RadiusDraws draw_radii(uint64_t seed, std::size_t n, double rmin, double rmax) {
 }
 
 RadiusDraws setup_without_packing(const Scene& s, Settings& set, World& w) {
-  const RadiusDraws d = draw_radii(uint64_t(s.integer("particles.seed")), set.particles,
-                                   s.real("particles.radius_min"), s.real("particles.radius_max"));
-  double Lx = s.real("box.length_x"), Lz = s.real("box.length_z"), H = s.real("box.height");
-  size_generated_box(s, d.solid_volume, Lx, Lz, H);
+  const RadiusDraws d = draw_radii(uint64_t(set.seed), set.particles, set.draw_radius_min, set.draw_radius_max);
+  double Lx = set.box_length_x, Lz = set.box_length_z, H = set.box_height;
+  size_generated_box(set, d.solid_volume, Lx, Lz, H);
   w = World{};
   w.box = {Lx, Lz};
   if (set.lees_edwards) w.box.Ly = H;
@@ -78,16 +77,15 @@ void setup_particles(const Scene& s, Settings& set, World& w,
   Particles& p = w.p;
   p = Particles{};
   const double rho = set.density;
-  double Lx = s.real("box.length_x"), Lz = s.real("box.length_z"), H = s.real("box.height");
+  double Lx = set.box_length_x, Lz = set.box_length_z, H = set.box_height;
   if (set.generated) {
     const std::size_t n = set.particles;
     say("drawing " + std::to_string(n) + " radii");
-    const auto radii = random_radii(uint64_t(s.integer("particles.seed")), n, s.real("particles.radius_min"),
-                                    s.real("particles.radius_max"));
-    size_generated_box(s, solid_volume(radii), Lx, Lz, H);
+    const auto radii = random_radii(uint64_t(set.seed), n, set.draw_radius_min, set.draw_radius_max);
+    size_generated_box(set, solid_volume(radii), Lx, Lz, H);
     w.box = {Lx, Lz};
     say("placing " + std::to_string(n) + " spheres (random loose packing)");
-    const auto pos = random_loose_packing(uint64_t(s.integer("particles.seed")), radii, w.box, 0, H, poll);
+    const auto pos = random_loose_packing(uint64_t(set.seed), radii, w.box, 0, H, poll);
     say("building the particle components");
     // Reserved: grown by p.add alone, the vectors would hold up to twice their size (10^7 spheres: 1.5 GB more).
     for (auto* v : {&p.pos, &p.vel, &p.omega, &p.force, &p.torque}) v->reserve(n);
@@ -153,7 +151,7 @@ RestState rest_state(const World& w) {
   return r;
 }
 bool stress_reached(const Settings& set, double Ty) {
-  return !(std::abs(Ty - set.normal_stress) > set.prepare_tol * set.normal_stress);
+  return !(std::abs(Ty - set.normal_stress) > set.prepare_stress_tolerance * set.normal_stress);
 }
 }  // namespace
 
@@ -172,7 +170,7 @@ std::string not_at_rest(const Settings& set, const World& w) {
                 "the top plate's stress T_y = %.4g Pa against the target shear.normal_stress = %.4g Pa (%swithin "
                 "prepare.stress_tolerance = %.3g of it%s), unbalanced force ratio %.4g against prepare.unbalanced = "
                 "%.4g (%s, %ld contacts)",
-                r.Ty, set.normal_stress, stress_reached(set, r.Ty) ? "" : "not ", set.prepare_tol,
+                r.Ty, set.normal_stress, stress_reached(set, r.Ty) ? "" : "not ", set.prepare_stress_tolerance,
                 r.Ty == 0 ? "; 0: the plate touches no sphere at this step" : "", r.unbalanced,
                 set.prepare_unbalanced, r.unbalanced < set.prepare_unbalanced ? "at rest" : "not at rest",
                 r.contacts);

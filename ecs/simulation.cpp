@@ -240,7 +240,7 @@ void Simulation::run() {
       if (set_.prepare) {
         progress.expect_prepare_steps(
             preparation_steps(set_, solid_volume(w_.p.radius), w_.box.Lx, w_.box.Lz, w_.plates[1].y - w_.plates[0].y,
-                              scene_.real("box.solid_fraction")));
+                              set_.box_solid_fraction));
         progress.say("preparing: confining " + std::to_string(w_.p.size()) + " spheres under " +
                      std::to_string(set_.normal_stress) + " Pa");
         densus::confine(
@@ -394,9 +394,9 @@ SteadyVerdict Simulation::write_summary(const std::string& status, const std::st
     if (strain && stop.steady.truncation.start < strain->size()) {
       stop.transient_strain = (*strain)[stop.steady.truncation.start];
       stop.window_to = strain->back();
-      if (stop.steady.truncation.detected) set.average_from = stop.transient_strain;
+      if (stop.steady.truncation.detected) set.average_from_strain = stop.transient_strain;
     }
-    stop.window_from = set.average_from;
+    stop.window_from = set.average_from_strain;
   }
   stop.reason = status == "ok" ? stop_reason_ : "";
   SummaryInput in{set, w_.obs, timings(), shear_wall, shear_steps_, w_.step, w_.p.size(), status, error};
