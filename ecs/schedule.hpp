@@ -77,6 +77,12 @@ struct System {
 std::span<const System* const> registered_systems();
 // "pairs.<name>" for the fields of ecs/components/pair_fields.hpp with flag `which` (lub_only ones when lubricated).
 std::vector<Access> pair_field_accesses(bool PairFieldInfo::*which);
+// "particles.<name>" for every field of ecs/components/particle_fields.hpp.
+std::vector<Access> particle_field_accesses();
+// The step's components that are neither table fields nor state (ecs/schedule.cpp), and whether a name is any
+// component at all: Schedule::build refuses a declaration of anything else.
+const std::vector<std::string_view>& step_components();
+bool known_component(std::string_view name);
 // Components that hold state from one step to the next (the restart table, ecs/io/restart_state.hpp): a read of
 // them needs no earlier writer.
 const std::vector<std::string>& state_components();

@@ -2,6 +2,8 @@
 // what nobody wrote before it is refused at start-up with the system and the component named.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "ecs/io/scene.hpp"
 #include "ecs/schedule.hpp"
 #include "ecs/settings.hpp"
@@ -59,6 +61,38 @@ TEST(Schedule, ReadOfAnUnwrittenComponentIsRefused) {
   const System off{"writer", {}, {"particles.f_fluid"}, [](const Settings&) { return false; }, [](Context&) {}};
   const System* missing[] = {&off, &reader};
   EXPECT_THROW(Schedule::build(s, missing), ScheduleError);
+}
+
+// A declared name must be a component: a field of the particle or pair table, restart state or one of the
+// step's components. A misspelt or stale name (a renamed field) is refused when the schedule is built, also
+// in a system the scene disables; every registered system's names are known.
+TEST(Schedule, DeclarationOfAnUnknownComponentIsRefused) {
+  const Settings s = settings_of("[particles]\ncount = 10\n");
+  const System typo{"typo", {"particles.position"}, {"particles.force"}, always, [](Context&) {}};
+  const System off{"off", {}, {"fluid.pressures"}, [](const Settings&) { return false; }, [](Context&) {}};
+  for (const System* sys : {&typo, &off}) {
+    const System* one[] = {sys};
+    try {
+      Schedule::build(s, one);
+      FAIL() << "an unknown component was accepted in " << sys->name;
+    } catch (const ScheduleError& e) {
+      EXPECT_NE(std::string(e.what()).find("which is no component"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(std::string(sys->name)), std::string::npos) << e.what();
+    }
+  }
+  for (const System* sys : registered_systems())
+    for (const auto* list : {&sys->reads, &sys->writes})
+      for (const Access& a : *list) EXPECT_TRUE(known_component(a.component)) << sys->name << ": " << a.component;
+  // The reorder's writes come from the particle table: every field is declared by neighbours.
+  const System* nb = nullptr;
+  for (const System* sys : registered_systems())
+    if (sys->name == "neighbours") nb = sys;
+  ASSERT_NE(nb, nullptr);
+  for (const ParticleFieldInfo& f : particle_fields()) {
+    const std::string name = std::string("particles.") + f.name;
+    EXPECT_TRUE(std::any_of(nb->writes.begin(), nb->writes.end(), [&](const Access& a) { return a.component == name; }))
+        << name;
+  }
 }
 
 TEST(Schedule, RunTimesEverySystem) {

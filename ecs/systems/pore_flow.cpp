@@ -41,7 +41,7 @@ extern const System pore_flow{
     "pore_flow",
     {"particles.pos", "particles.vel", "particles.radius", "particles.force", "plates", "box", "clock",
      "fluid.network"},
-    {"particles.f_fluid", "particles.force", "fluid.plate_force", "fluid.pressure"},
+    {"particles.f_fluid", "particles.force", "fluid.plate_force", "fluid.pressure", "fluid.volume"},
     coupled,
     [](Context& c) {
       World& w = c.world;
