@@ -153,6 +153,7 @@ add_library(densus_core STATIC
   ecs/progress.cpp
   ecs/run_signals.cpp
   ecs/schedule.cpp
+  ecs/world_fingerprint.cpp
   ecs/simulation.cpp
   ecs/simulation_script.cpp
   ecs/simulation_restart.cpp
@@ -242,6 +243,7 @@ if(DENSUS_TESTS)
     tests/test_step_alloc.cpp
     tests/test_large_run.cpp
     tests/test_factor_solve.cpp
+    tests/test_declared_writes.cpp
   )
   target_link_libraries(densus_tests PRIVATE densus_core densus_flow GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(densus_tests PRIVATE DENSUS_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"

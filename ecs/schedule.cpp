@@ -1,6 +1,7 @@
 #include "ecs/schedule.hpp"
 
 #include "ecs/io/restart_state.hpp"
+#include "ecs/world_fingerprint.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -18,6 +19,7 @@ const std::vector<std::string>& state_components() {
   return names;
 }
 
+
 std::vector<Access> pair_field_accesses(bool PairFieldInfo::*which) {
   static const std::vector<std::string> names = [] {  // storage the string_views point into
     std::vector<std::string> n;
@@ -27,7 +29,7 @@ std::vector<Access> pair_field_accesses(bool PairFieldInfo::*which) {
   std::vector<Access> out;
   for (std::size_t k = 0; k < pair_fields().size(); ++k) {
     const PairFieldInfo& f = pair_fields()[k];
-    if (f.*which) out.emplace_back(std::string_view(names[k]), f.lub_only ? lubricated : nullptr);
+    if (!which || f.*which) out.emplace_back(std::string_view(names[k]), f.lub_only ? lubricated : nullptr);
   }
   return out;
 }
@@ -114,6 +116,21 @@ std::string Trigger::describe() const {
   return out.empty() ? "every step" : out;
 }
 
+namespace {
+void check_declared_writes(const System& sys, const Context& c, const std::map<std::string, uint64_t>& before) {
+  for (const auto& [name, h] : component_fingerprints(c.world)) {
+    const auto b = before.find(name);
+    if (b != before.end() && b->second == h) continue;
+    const bool declared = std::any_of(sys.writes.begin(), sys.writes.end(), [&, n = std::string_view(name)](const Access& a) {
+      return a.component == n && a.applies(c.settings);
+    });
+    if (!declared)
+      throw ScheduleError("system '" + std::string(sys.name) + "' changed '" + name + "' at step " +
+                          std::to_string(c.world.step) + " without declaring it as a write");
+  }
+}
+}  // namespace
+
 void Schedule::run_once(Context& c) {
   using clock = std::chrono::steady_clock;
   // The pass's step and phase, and which cadences act on it: evaluated once, before any system runs.
@@ -132,10 +149,13 @@ void Schedule::run_once(Context& c) {
       for (const Cadence* k : t.on) any = any || acts[k->id];
       if (!any) continue;
     }
+    std::map<std::string, uint64_t> before;
+    if (check_writes) before = component_fingerprints(c.world);
     const auto t0 = clock::now();
     e.system->run(c);
     e.seconds += std::chrono::duration<double>(clock::now() - t0).count();
     ++e.calls;
+    if (check_writes) check_declared_writes(*e.system, c, before);
   }
 }
 

@@ -75,7 +75,8 @@ struct System {
 
 // Every system, in pipeline order (ecs/systems/registry.cpp).
 std::span<const System* const> registered_systems();
-// "pairs.<name>" for the fields of ecs/components/pair_fields.hpp with flag `which` (lub_only ones when lubricated).
+// "pairs.<name>" for the fields of ecs/components/pair_fields.hpp with flag `which` (every field: null;
+// lub_only ones when lubricated).
 std::vector<Access> pair_field_accesses(bool PairFieldInfo::*which);
 // "particles.<name>" for every field of ecs/components/particle_fields.hpp.
 std::vector<Access> particle_field_accesses();
@@ -113,6 +114,9 @@ class Schedule {
   std::string table(double total_seconds) const;
   // `densus check`: system, when it acts, reads, writes (the accesses that apply to these settings).
   std::string describe(const Settings& s) const;
+  // Tests: fingerprint the world's components around every system (ecs/world_fingerprint.hpp) and throw a
+  // ScheduleError naming the system and the component when it changed one it did not declare as a write.
+  static inline bool check_writes = false;
 
  private:
   std::vector<Entry> systems_;

@@ -23,7 +23,7 @@ extern const System lees_edwards{
      "box",
      "plates",
      "clock"},
-    {"particles.pos", "box", "plates"},
+    {"particles.pos", "box", "box.lees_edwards", "plates"},
     [](const Settings& s) { return s.lees_edwards; },
     [](Context& c) {
       World& w = c.world;

@@ -7,15 +7,17 @@
 namespace densus::systems {
 namespace {
 bool reordered(const Settings& s) { return s.reorder; }
-// The list, and with the Morton reorder (neighbours.reorder) every per-particle array: the particle table's
+// The list and every pair field on it, and with the Morton reorder (neighbours.reorder) every per-particle array: the particle table's
 // fields, the plate contacts, the viscous rates, the fluid forces and the network's particle indices.
 std::vector<Access> writes() {
   std::vector<Access> w = {"pairs.list", "pairs.index", {"pairs.edge", lubricated}, {"fluid.network", coupled},
                            "neighbours.reference"};
+  for (const Access& a : pair_field_accesses(nullptr)) w.push_back(a);  // every field follows the new list
   for (const Access& a : particle_field_accesses()) w.emplace_back(a.component, reordered);
   for (const char* c : {"walls.spring", "walls.force", "walls.torque", "walls.gap", "particles.lub_rate",
                         "particles.f_fluid"})
     w.emplace_back(c, reordered);
+  w.emplace_back("fluid.next_network", [](const Settings& s) { return s.reorder && s.fluid_coupling; });
   return w;
 }
 }  // namespace

@@ -9,7 +9,7 @@ namespace densus::systems {
 extern const System pair_export{
     "pair_export",
     {"pairs.rows", "box", "plates", "clock"},
-    {"run.h5:/pairs"},
+    {"run.h5:/pairs", "pairs.rows"},  // the rows, written out, are cleared
     [](const Settings& s) { return s.pairs_interval > 0; },
     [](Context& c) {
       World& w = c.world;

@@ -11,7 +11,8 @@ extern const System pore_network{
     "pore_network",
     {"particles.pos", "particles.radius", "particles.mass", "particles.body", "box", "plates", "clock",
      "fluid.network"},
-    {"fluid.network", "fluid.mesh_action"},
+    // a build also resets the per-pore pressures and volumes and the fluid forces to its size
+    {"fluid.network", "fluid.next_network", "fluid.mesh_action", "fluid.pressure", "fluid.volume", "particles.f_fluid"},
     coupled,
     [](Context& c) { update_pore_network(c.settings, c.world, c.record); },
     {in_shear},  // the confinement is dry

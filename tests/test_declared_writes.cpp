@@ -1,0 +1,72 @@
+// Every system writes only what it declares: the reference scenes (dry, lubricated, coupled with a lagged
+// network, Lees-Edwards) run with Schedule::check_writes, which fingerprints every component of the World
+// around each system (ecs/world_fingerprint.hpp) and fails naming the system and the component it changed
+// undeclared. The runs are short but pass through rebuilds, reorders, observations, snapshots and /pairs
+// frames; and a system that writes what it did not declare is caught.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "ecs/io/scene.hpp"
+#include "ecs/schedule.hpp"
+#include "ecs/simulation.hpp"
+#include "run_helpers.hpp"
+
+using namespace densus;
+
+namespace {
+struct CheckWrites {
+  CheckWrites() { Schedule::check_writes = true; }
+  ~CheckWrites() { Schedule::check_writes = false; }
+};
+
+RunRecord run_checked(const std::string& scene, std::initializer_list<const char*> sets, const std::string& name) {
+  Scene s = load_scene_file(std::string(DENSUS_SOURCE_DIR) + "/scenes/" + scene);
+  for (const char* kv : {"particles.count=150", "run.strain=0.05", "run.average_from_strain=0.01",
+                         "run.target_mu_rel_err=0", "run.observe_interval=20", "run.snapshot_interval=50",
+                         "neighbours.skin=0.05"})
+    s.set(kv);
+  for (const char* kv : sets) s.set(kv);
+  const CheckWrites on;
+  RunRecord rec;
+  try {
+    const World w = test::run(s, (std::filesystem::temp_directory_path() / ("densus_writes_" + name)).string(), 2, "", &rec);
+    EXPECT_GE(w.neighbour_builds, 3) << scene;  // the checked steps include rebuilds (and their reorders)
+    EXPECT_GE(w.step, 100) << scene;
+  } catch (const ScheduleError& e) {
+    ADD_FAILURE() << scene << ": " << e.what();
+  }
+  return rec;
+}
+}  // namespace
+
+TEST(DeclaredWrites, DryScene) { run_checked("shear_dry.toml", {"output.pairs_interval=50"}, "dry"); }
+TEST(DeclaredWrites, LubricatedScene) { run_checked("shear_lub.toml", {"output.pairs_interval=50"}, "lub"); }
+TEST(DeclaredWrites, CoupledSceneWithALaggedNetwork) {
+  const RunRecord rec =
+      run_checked("shear_pfv.toml", {"fluid.rebuild_lag=10", "lubrication.rebuild_displacement=0.02"}, "pfv");
+  EXPECT_GE(rec.flow.builds, 3);  // the first network and lagged ones started and adopted
+}
+TEST(DeclaredWrites, LeesEdwards) { run_checked("shear_lub.toml", {"shear.boundary=\"lees_edwards\""}, "le"); }
+
+TEST(DeclaredWrites, AnUndeclaredWriteIsCaught) {
+  const Scene s = load_scene_text("[particles]\ncount = 10\n", "s.toml");
+  const Settings set = derive_settings(s);
+  World w;
+  w.p.resize(10);
+  Workspace work;
+  RunRecord rec;
+  Context c{w, set, work, rec};
+  const System sneaky{"sneaky", {"particles.pos"}, {"particles.force"}, always,
+                      [](Context& k) { k.world.p.vel[3].x += 1; }};  // writes particles.vel, declares force
+  const System* one[] = {&sneaky};
+  Schedule sched = Schedule::build(set, one);
+  const CheckWrites on;
+  try {
+    sched.run_once(c);
+    FAIL() << "an undeclared write was not caught";
+  } catch (const ScheduleError& e) {
+    EXPECT_NE(std::string(e.what()).find("'sneaky' changed 'particles.vel'"), std::string::npos) << e.what();
+  }
+}
