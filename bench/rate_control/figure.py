@@ -1,11 +1,12 @@
 #!/usr/bin/python3
 """mu and phi_bulk against Iv_run for the two rate controls, with Boyer, Guazzelli & Pouliquen (2011).
 
-  bench/rate_control/figure.py OUT_DIR [OUT_DIR ...] [--labels A,B] --out bench/figures/rate_modes.png
+  bench/rate_control/figure.py RUNS_DIR [RUNS_DIR ...] [--labels A,B] --out bench/figures/rate_modes.png
 
-OUT_DIR holds one run directory per point and seed (bench/rate_control/run.sh). Filled markers: the mean over
-the seeds of a point, error bar the seed-to-seed standard error; open markers: single runs (seed 1), error bar
-the block-average standard error (bench/rate_control/table.py).
+RUNS_DIR holds one run directory per point and seed (the rate_control grid's OUT/runs/rate_control and
+OUT/runs/rate_long, tools/reproduce/grids.py; `tools/sweep grid rate_control` draws this figure). Filled
+markers: the mean over the seeds of a point, error bar the seed-to-seed standard error; open markers: single
+runs (seed 1), error bar the block-average standard error (bench/rate_control/table.py).
 """
 import argparse
 import os

@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """The rate-control comparison: one row per run (summary.json), then the seeds of each point pooled.
 
-  bench/rate_control/table.py OUT_DIR
+  bench/rate_control/table.py RUNS_DIR
 
-Pooled: mean over the seeds of a point (mode, nominal Iv); its error is the larger of the seed-to-seed standard
+RUNS_DIR holds one run directory per point and seed, <mode>_iv<Iv>[_s<seed>] (the rate_control grid's
+OUT/runs/rate_control and OUT/runs/rate_long, tools/reproduce/grids.py). Pooled: mean over the seeds of a point (mode, nominal Iv); its error is the larger of the seed-to-seed standard
 error (std / sqrt(n)) and the runs' mean block-average error / sqrt(n) (both printed). Then, per Iv, the
 two modes' difference in units of the combined error.
 """

@@ -310,6 +310,73 @@ def derive_dt_limit(a, run_dir):
     return {"time.dt": float(f"{a['factor'] * dt_crit * (1 - 1e-9):.9e}")}
 
 
+# ---- rate_control: the two rate controls (shear.rate_control) at the same rate run
+# Per Iv of the rate mode (nominal I = 0.14): the velocity-mode points (nominal Iv, I) that land on the same
+# Iv_run and I_run, both divided by the rate ratio r = rate run / nominal (so that the viscosity is the same:
+# Iv / I = eta / (d sqrt(rho T_y)) does not depend on the rate). The first pass took r measured before (0.82,
+# 0.72, 0.66), the matched point r from that run (0.805, 0.692, 0.618).
+RATE_I = 0.14
+RATE_VELOCITY = {  # Iv: (matched (Iv, I), first pass (Iv, I))
+    0.05: ((0.0621, 0.1741), (0.061, 0.1707)),
+    0.2: ((0.2891, 0.2024), (0.278, 0.1944)),
+    0.45: ((0.7285, 0.2267), (0.682, 0.2121)),
+}
+
+
+def rate_point(series, mode, iv, i, seed, over, named_seed=False):
+    """One run of scenes/shear_lub.toml (its own packing for its seed) in `mode` at nominal Iv and I; named
+    <mode>_iv<Iv>, with _s<seed> beyond seed 1 (always with named_seed): bench/rate_control/table.py reads
+    the seed from the name."""
+    name = f"{mode}_iv{iv:g}" + (f"_s{seed}" if seed > 1 or named_seed else "")
+    return P.Point(series, name, scene("shear_lub.toml"),
+                   {"shear.rate_control": mode, "fluid.viscous_number": iv, "shear.inertial_number": i,
+                    "particles.seed": seed, **over}, f"{mode}, seed {seed}",
+                   info=(("mode", mode), ("Iv", iv), ("I", i), ("seed", seed)))
+
+
+def rate_control(p):
+    """Seed 1 runs every point; seeds 2..`seeds` repeat the rate points and the matched velocity points, so
+    that the seed-to-seed scatter checks the block-average errors. Each run stops at a relative standard
+    error of mu `target` or at the strain `cap`. long: the matched pair at Iv = 0.05 (seeds 1 and 2) sheared
+    to this fixed strain without the stopping rule, averaged from `long_from` (series rate_long): is the
+    modes' gap at that Iv a start-up memory?"""
+    ivs = [float(x) for x in p["ivs"].split(",")]
+    unknown = set(ivs) - set(RATE_VELOCITY)
+    if unknown:
+        raise ValueError(f"rate_control: no Iv {sorted(unknown)} (Iv: {', '.join(f'{x:g}' for x in RATE_VELOCITY)})")
+    stop = {"run.target_mu_rel_err": p["target"], "run.strain": p["cap"]}
+    pts = []
+    for seed in range(1, p["seeds"] + 1):
+        for iv in ivs:
+            (mv, mi), (fv, fi) = RATE_VELOCITY[iv]
+            pts += [rate_point("rate_control", "rate", iv, RATE_I, seed, stop),
+                    rate_point("rate_control", "velocity", mv, mi, seed, stop)]
+            if seed == 1:
+                pts.append(rate_point("rate_control", "velocity", fv, fi, seed, stop))
+    if p["long"]:
+        fixed = {"run.strain": p["long"], "run.average_from_strain": p["long_from"]}
+        (mv, mi), _ = RATE_VELOCITY[0.05]
+        for seed in (1, 2):
+            pts += [rate_point("rate_long", "rate", 0.05, RATE_I, seed, fixed, True),
+                    rate_point("rate_long", "velocity", mv, mi, seed, fixed, True)]
+    return pts
+
+
+def rate_control_outputs(p):
+    return ["results/rate_control.md", "figures/rate_modes.png"] + (["results/rate_long.md"] if p["long"] else [])
+
+
+def rate_control_analysis(p, densus):
+    bench = os.path.join(ROOT, "bench", "rate_control")
+    cmd = f"{PY} {bench}/table.py runs/rate_control > results/rate_control.md"
+    dirs = "runs/rate_control"
+    if p["long"]:
+        cmd += f" && {PY} {bench}/table.py runs/rate_long > results/rate_long.md"
+        dirs += (f" runs/rate_long --labels 'stopping rule at {100 * p['target']:g} %,"
+                 f"to strain {p['long']:g} from {p['long_from']:g}'")
+    return cmd + f" && {PY} {bench}/figure.py {dirs} --out figures/rate_modes.png"
+
+
 DERIVE = {"continued_rate": derive_continued_rate, "rest_copy": derive_rest_copy, "dt_limit": derive_dt_limit}
 
 
@@ -363,6 +430,15 @@ GRIDS = {
         lambda p: ["results/stability.md", "results/stability.csv", "figures/stability_map.png"],
         lambda p, densus: f"{PY} {ROOT}/bench/stability/run.py . --csv results/stability.csv "
                           f"--figure figures/stability_map.png > results/stability.md"),
+    "rate_control": Grid(
+        "The two rate controls at the same rate run (scenes/shear_lub.toml, N = 1000, full pair model): rate mode "
+        "at nominal I = 0.14 and Iv (ivs: 0.05, 0.2, 0.45), velocity mode at the nominal I and Iv that land on the "
+        "same I_run and Iv_run (a first pass and the matched point); seeds 2..`seeds` repeat the rate and matched "
+        "points. Each run stops at a relative error of mu `target` or at strain `cap`. long: the matched pair at "
+        "Iv = 0.05, seeds 1-2, to this fixed strain averaged from `long_from` (0: none). "
+        "bench/rate_control/table.py and figure.py.",
+        {"ivs": "0.05,0.2,0.45", "seeds": 3, "target": 0.02, "cap": 20.0, "long": 0.0, "long_from": 10.0},
+        rate_control, rate_control_outputs, rate_control_analysis),
 }
 
 
