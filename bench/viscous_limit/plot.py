@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """The viscous limit in a figure: mu / mu_B and phi - phi_B against the inertial number I, one line per Iv
-(the plain runs iv*_I* of bench/viscous_limit/run.sh, read from the JSON that table.py writes with --json).
+(the plain runs iv*_I* of the viscous_limit grid, read from the JSON that table.py writes with --json).
 
   bench/viscous_limit/plot.py TABLE.json FIGURE.png
 

@@ -1,7 +1,10 @@
 #!/usr/bin/python3
 """The viscous-limit runs against the law of Boyer, Guazzelli & Pouliquen (2011): one row per run.
 
-  bench/viscous_limit/table.py OUT_DIR [OUT_DIR ...] [--json FILE]
+  bench/viscous_limit/table.py RUNS_DIR [RUNS_DIR ...] [--json FILE]
+
+RUNS_DIR holds one run directory per point (the viscous_limit grid's OUT/runs/viscous_limit,
+tools/reproduce/grids.py): iv<Iv>_I<I> for the plain points, with a suffix per changed key for the others.
 
 Columns: Iv, I, the Stokes number St = I^2 / Iv, Iv_run, mu +- its block error, the stress parts over T_y
 (contact, normal and shear lubrication, inertial, the fluid's own eta gammadot), mu_B and the deviation,
@@ -84,7 +87,8 @@ def fmt(rows):
     out = ["| run | Iv | I | St | Iv_run | mu | contact | lub N | lub S | inertial | fluid eta gammadot | mu_B | dev "
            "| phi_bulk (true) | phi_shell | phi_B | true - phi_B | shell - phi_B | strain | window | stop | CPU s |",
            "|---" * 22 + "|"]
-    for s in sorted(rows, key=lambda s: (s["dir"].count("_") > 2, s["Iv"], -s["I"], s["dir"])):
+    # the plain points (iv<Iv>_I<I>) first, then those with changed keys
+    for s in sorted(rows, key=lambda s: (os.path.basename(s["dir"]).count("_") > 1, s["Iv"], -s["I"], s["dir"])):
         iv, i = s["Iv"], s["I"]
         mub, phib = da.boyer.mu(s["Iv_run"]), da.boyer.phi(s["Iv_run"])
         w = s.get("window_strain") or [s["average_from_strain"], s["strain"]]

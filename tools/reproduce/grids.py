@@ -377,6 +377,49 @@ def rate_control_analysis(p, densus):
     return cmd + f" && {PY} {bench}/figure.py {dirs} --out figures/rate_modes.png"
 
 
+# ---- viscous_limit: mu and phi_bulk against I at fixed Iv in rate mode (the Iv and I asked are those run)
+# The experiments on the pair model's stresses at Iv = 0.45 and 0.2 (bench/results/accuracy.md, "Viscous
+# limit"): rolling and twisting off, shear lubrication off, the roughness doubled.
+VISCOUS_EXPERIMENTS = ("0.45 0.05 lubrication.rolling=false lubrication.twisting=false;"
+                       "0.45 0.05 lubrication.shear=false;0.45 0.05 contact.roughness=0.07;0.2 0.05 contact.roughness=0.07")
+
+
+def viscous_name(iv, i, changes):
+    """iv<Iv>_I<I>, then _<last part of the key><value> per change (contact.roughness=0.07: _roughness0.07):
+    bench/viscous_limit/table.py and plot.py tell the plain points by their one underscore."""
+    return f"iv{iv:g}_I{i:g}" + "".join(f"_{k.rpartition('.')[2]}{v}" for k, v in changes)
+
+
+def viscous_limit(p):
+    """scenes/shear_lub.toml in rate mode, each point preparing its own packing (seed 1: the same packing for
+    every point), stopping at a 2 % relative error of mu or at the strain `cap`; particle frames every 5000
+    steps for the contact-shell solid fraction. The smallest I first: its points have the most steps per unit
+    strain (about 14 800 at I = 0.02, 2 100 at 0.14). extra: more points 'IV I KEY=VALUE ...' separated by ';'
+    (experiments: the page's four)."""
+    rows = [(float(iv), float(i), ()) for i in p["inertial"].split(",") for iv in p["ivs"].split(",")]
+    extra = ";".join(x for x in (VISCOUS_EXPERIMENTS if p["experiments"] else "", p["extra"]) if x)
+    for spec in filter(None, (x.strip() for x in extra.split(";"))):
+        iv, i, *kvs = spec.split()
+        changes = tuple(kv.partition("=")[::2] for kv in kvs)
+        if any(not v for _, v in changes):
+            raise ValueError(f"viscous_limit: extra point '{spec}': expected IV I KEY=VALUE ...")
+        rows.append((float(iv), float(i), changes))
+    pts = []
+    for iv, i, changes in rows:
+        over = {"shear.rate_control": "rate", "fluid.viscous_number": iv, "shear.inertial_number": i,
+                "run.target_mu_rel_err": 0.02, "run.strain": p["cap"], "run.snapshot_interval": 5000, **dict(changes)}
+        pts.append(P.Point("viscous_limit", viscous_name(iv, i, changes), scene("shear_lub.toml"), over,
+                           f"Iv {iv:g}, I {i:g}" + "".join(f", {k} = {v}" for k, v in changes),
+                           info=(("Iv", iv), ("I", i), ("change", " ".join(f"{k}={v}" for k, v in changes)))))
+    return pts
+
+
+def viscous_limit_analysis(p, densus):
+    bench = os.path.join(ROOT, "bench", "viscous_limit")
+    return (f"{PY} {bench}/table.py runs/viscous_limit --json results/viscous_limit.json > results/viscous_limit.md"
+            f" && {PY} {bench}/plot.py results/viscous_limit.json figures/viscous_limit.png")
+
+
 DERIVE = {"continued_rate": derive_continued_rate, "rest_copy": derive_rest_copy, "dt_limit": derive_dt_limit}
 
 
@@ -439,6 +482,17 @@ GRIDS = {
         "bench/rate_control/table.py and figure.py.",
         {"ivs": "0.05,0.2,0.45", "seeds": 3, "target": 0.02, "cap": 20.0, "long": 0.0, "long_from": 10.0},
         rate_control, rate_control_outputs, rate_control_analysis),
+    "viscous_limit": Grid(
+        "The viscous limit: scenes/shear_lub.toml (N = 1000, full pair model) in rate mode at Iv (ivs) and I "
+        "(inertial), the Stokes number I^2/Iv from 1 to 1e-3, each run stopping at a 2 % relative error of mu or "
+        "at strain `cap`; mu against Boyer's law and phi_bulk on the true and the contact-shell volume "
+        "(bench/viscous_limit/table.py: results/viscous_limit.md and .json; plot.py: figures/viscous_limit.png). "
+        "experiments: the pair-model experiments at Iv = 0.45 and 0.2, I = 0.05 (rolling and twisting off, shear "
+        "film off, roughness 0.07); extra: more points 'IV I KEY=VALUE ...' separated by ';'.",
+        {"ivs": "0.45,0.2,0.02", "inertial": "0.02,0.05,0.14", "cap": 12.0, "experiments": False, "extra": ""},
+        viscous_limit,
+        lambda p: ["results/viscous_limit.md", "results/viscous_limit.json", "figures/viscous_limit.png"],
+        viscous_limit_analysis),
 }
 
 
