@@ -149,6 +149,109 @@ class Expansion(unittest.TestCase):
         some = grids.points("stability", {"count": "60", "only": "pfv", "cases": "pfv:step_factor:0.2,dry:viscosity:1"})
         self.assertEqual(keys(some), ["pack/dry_n60", "stability/pfv_step_factor_0.2"])
 
+    def test_rate_control(self):
+        stop = {"run.target_mu_rel_err": 0.02, "run.strain": 20.0}
+        runs = [("rate_iv0.05", "rate", 0.05, 0.14), ("velocity_iv0.0621", "velocity", 0.0621, 0.1741),
+                ("rate_iv0.2", "rate", 0.2, 0.14), ("velocity_iv0.2891", "velocity", 0.2891, 0.2024),
+                ("rate_iv0.45", "rate", 0.45, 0.14), ("velocity_iv0.7285", "velocity", 0.7285, 0.2267)]
+        first_pass = [("velocity_iv0.061", "velocity", 0.061, 0.1707), ("velocity_iv0.278", "velocity", 0.278, 0.1944),
+                      ("velocity_iv0.682", "velocity", 0.682, 0.2121)]
+        expected = {}
+        for seed in (1, 2, 3):
+            for name, mode, iv, i in runs + (first_pass if seed == 1 else []):
+                expected[f"rate_control/{name}" + (f"_s{seed}" if seed > 1 else "")] = {
+                    "shear.rate_control": mode, "fluid.viscous_number": iv, "shear.inertial_number": i,
+                    "particles.seed": seed, **stop}
+        pts = grids.points("rate_control")
+        self.assertEqual({p.key: p.overrides for p in pts}, expected)
+        self.assertEqual(len(pts), 21)
+        for p in pts:  # every run prepares its own packing from scenes/shear_lub.toml
+            self.assertEqual((p.base, p.needs, p.restart, p.derive), (grids.scene("shear_lub.toml"), (), "", ()))
+            self.assertEqual(dict(p.info), {"mode": p.overrides["shear.rate_control"],
+                                            "Iv": p.overrides["fluid.viscous_number"],
+                                            "I": p.overrides["shear.inertial_number"],
+                                            "seed": p.overrides["particles.seed"]})
+        self.assertEqual(grids.GRIDS["rate_control"].outputs(grids.params("rate_control", {})),
+                         ["results/rate_control.md", "figures/rate_modes.png"])
+
+        long = {p.key: p.overrides for p in grids.points("rate_control", {"long": "30"}) if p.series == "rate_long"}
+        fixed = {"run.strain": 30.0, "run.average_from_strain": 10.0}
+        self.assertEqual(long, {f"rate_long/{m}_iv{iv:g}_s{seed}": {"shear.rate_control": m, "fluid.viscous_number": iv,
+                                                                   "shear.inertial_number": i, "particles.seed": seed,
+                                                                   **fixed}
+                                for seed in (1, 2) for m, iv, i in (("rate", 0.05, 0.14), ("velocity", 0.0621, 0.1741))})
+        p = grids.params("rate_control", {"long": "30"})
+        self.assertEqual(grids.GRIDS["rate_control"].outputs(p),
+                         ["results/rate_control.md", "figures/rate_modes.png", "results/rate_long.md"])
+        cmd = grids.GRIDS["rate_control"].analysis(p, "densus")
+        self.assertIn("table.py runs/rate_long > results/rate_long.md", cmd)
+        self.assertIn("figure.py runs/rate_control runs/rate_long --labels 'stopping rule at 2 %,to strain 30 from 10' "
+                      "--out figures/rate_modes.png", cmd)
+
+        one = grids.points("rate_control", {"ivs": "0.2", "seeds": "2"})
+        self.assertEqual(keys(one), ["rate_control/rate_iv0.2", "rate_control/velocity_iv0.2891",
+                                     "rate_control/velocity_iv0.278", "rate_control/rate_iv0.2_s2",
+                                     "rate_control/velocity_iv0.2891_s2"])
+        with self.assertRaises(ValueError):
+            grids.points("rate_control", {"ivs": "0.1"})
+        with tempfile.TemporaryDirectory() as d:  # the scene run: the scene's rate mode and viscous number replaced
+            points.write_scenes(one, d, None)
+            with open(os.path.join(d, "runs", "rate_control", "velocity_iv0.2891_s2", "scene.toml"), "rb") as f:
+                sc = tomllib.load(f)
+        self.assertEqual((sc["shear"]["rate_control"], sc["shear"]["inertial_number"], sc["fluid"]["viscous_number"],
+                          sc["particles"]["seed"], sc["run"]["strain"], sc["run"]["target_mu_rel_err"]),
+                         ("velocity", 0.2024, 0.2891, 2, 20.0, 0.02))
+
+    def test_viscous_limit(self):
+        base = {"shear.rate_control": "rate", "run.target_mu_rel_err": 0.02, "run.strain": 12.0,
+                "run.snapshot_interval": 5000}
+        plain = {f"viscous_limit/iv{iv}_I{i}": {**base, "fluid.viscous_number": float(iv), "shear.inertial_number": float(i)}
+                 for i in ("0.02", "0.05", "0.14") for iv in ("0.45", "0.2", "0.02")}
+        pts = grids.points("viscous_limit")
+        self.assertEqual({p.key: p.overrides for p in pts}, plain)
+        self.assertEqual(keys(pts)[:3], ["viscous_limit/iv0.45_I0.02", "viscous_limit/iv0.2_I0.02",
+                                         "viscous_limit/iv0.02_I0.02"])  # the most steps per strain first
+        self.assertTrue(all(p.base == grids.scene("shear_lub.toml") and not p.needs for p in pts))
+        at = lambda iv: {**base, "fluid.viscous_number": iv, "shear.inertial_number": 0.05}  # noqa: E731
+        experiments = {
+            "viscous_limit/iv0.45_I0.05_rollingfalse_twistingfalse":
+                {**at(0.45), "lubrication.rolling": "false", "lubrication.twisting": "false"},
+            "viscous_limit/iv0.45_I0.05_shearfalse": {**at(0.45), "lubrication.shear": "false"},
+            "viscous_limit/iv0.45_I0.05_roughness0.07": {**at(0.45), "contact.roughness": "0.07"},
+            "viscous_limit/iv0.2_I0.05_roughness0.07": {**at(0.2), "contact.roughness": "0.07"},
+        }
+        more = grids.points("viscous_limit", {"experiments": "true"})
+        self.assertEqual({p.key: p.overrides for p in more}, {**plain, **experiments})
+        by = {p.key: p for p in more}
+        self.assertEqual(dict(by["viscous_limit/iv0.45_I0.05_rollingfalse_twistingfalse"].info),
+                         {"Iv": 0.45, "I": 0.05, "change": "lubrication.rolling=false lubrication.twisting=false"})
+        self.assertEqual(dict(by["viscous_limit/iv0.2_I0.14"].info), {"Iv": 0.2, "I": 0.14, "change": ""})
+
+        few = grids.points("viscous_limit", {"ivs": "0.2", "inertial": "0.14", "cap": "3",
+                                             "extra": "0.2 0.14 lubrication.rolling_prefactor=0.3; 0.02 0.14 contact.roughness=0.07"})
+        self.assertEqual({p.key: p.overrides for p in few}, {
+            "viscous_limit/iv0.2_I0.14": {**base, "run.strain": 3.0, "fluid.viscous_number": 0.2,
+                                          "shear.inertial_number": 0.14},
+            "viscous_limit/iv0.2_I0.14_rolling_prefactor0.3": {**base, "run.strain": 3.0, "fluid.viscous_number": 0.2,
+                                                               "shear.inertial_number": 0.14,
+                                                               "lubrication.rolling_prefactor": "0.3"},
+            "viscous_limit/iv0.02_I0.14_roughness0.07": {**base, "run.strain": 3.0, "fluid.viscous_number": 0.02,
+                                                         "shear.inertial_number": 0.14, "contact.roughness": "0.07"}})
+        with self.assertRaises(ValueError):
+            grids.points("viscous_limit", {"extra": "0.2 0.14 contact.roughness"})
+        with tempfile.TemporaryDirectory() as d:  # the extra keys' values are TOML in the scene
+            points.write_scenes(more, d, None)
+            with open(os.path.join(d, "runs", "viscous_limit", "iv0.45_I0.05_rollingfalse_twistingfalse", "scene.toml"),
+                      "rb") as f:
+                sc = tomllib.load(f)
+        self.assertEqual((sc["lubrication"]["rolling"], sc["lubrication"]["twisting"], sc["shear"]["rate_control"],
+                          sc["run"]["snapshot_interval"]), (False, False, "rate", 5000))
+        self.assertEqual(grids.GRIDS["viscous_limit"].outputs({}),
+                         ["results/viscous_limit.md", "results/viscous_limit.json", "figures/viscous_limit.png"])
+        cmd = grids.GRIDS["viscous_limit"].analysis({}, "densus")
+        self.assertIn("table.py runs/viscous_limit --json results/viscous_limit.json > results/viscous_limit.md && ", cmd)
+        self.assertIn("plot.py results/viscous_limit.json figures/viscous_limit.png", cmd)
+
     def test_params_and_set(self):
         self.assertEqual(grids.params("stability", {"count": "60"})["count"], 60)
         with self.assertRaises(KeyError):
@@ -202,6 +305,10 @@ class Workflow(unittest.TestCase):
         self.assertEqual((plan.get("run"), plan.get("restart_run")), (3, 2))
         plan = self.jobs(self.sweep("fast", "--out", out, "--", "-n"))
         self.assertEqual((plan.get("run"), plan.get("derived_scene")), (9, 6))
+        plan = self.jobs(self.sweep("rate_control", "--out", out, "--param", "long=30", "--", "-n"))
+        self.assertEqual((plan.get("run"), plan.get("grid_analysis")), (25, 1))
+        plan = self.jobs(self.sweep("viscous_limit", "--out", out, "--param", "experiments=true", "--", "-n"))
+        self.assertEqual((plan.get("run"), plan.get("grid_analysis")), (13, 1))
         with open(self.log) as f:
             self.assertEqual(f.read(), "")  # a plan runs nothing
 
