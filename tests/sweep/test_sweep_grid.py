@@ -3,7 +3,9 @@
   refuses; bench/stability/run.py, the grid's analysis, flags none as silent garbage and writes the figure;
 - fast: a two-point chain, the second continued from the first's last frame at the rate derived from the
   gaps (the packing's and its predecessor's) and the first run's shear rate;
-- pfv_transient: the coupled and uncoupled runs from one packing, each continued by restart.
+- pfv_transient: the coupled and uncoupled runs from one packing, each continued by restart;
+- rate_control and viscous_limit: a few points each through their analysis (bench/rate_control/table.py and
+  figure.py; bench/viscous_limit/table.py's JSON and plot.py's figure).
 """
 import csv
 import json
@@ -94,6 +96,32 @@ class Grids(unittest.TestCase):
             self.assertEqual(sorted(r["run"] for r in csv.DictReader(f)),
                              ["runs/pack/pfv"] + [f"runs/pfv_transient/{k}" for k in
                                                   ("coupled", "coupled_more", "uncoupled", "uncoupled_more")])
+
+    def test_rate_control(self):
+        out = os.path.join(self.dir, "rate")
+        grid("rate_control", "--out", out, "--jobs", "1", *SMALL, "--set", "run.average_from_strain=0.01", "--set",
+             "run.observe_interval=2", "--param", "ivs=0.2", "--param", "seeds=2", "--param", "cap=0.02", "--", "--quiet")
+        with open(os.path.join(out, "results", "rate_control.md")) as f:
+            table = f.read()
+        self.assertIn("| velocity | 0.2891 | 0.2024 | 2 | 0.2891 | 0.2024 |", table)  # the seed from the run's name
+        self.assertIn("| rate | 0.2 | 2 | 0.2000 | 0.1400 |", table)  # seeds 1 and 2 pooled
+        self.assertGreater(os.path.getsize(os.path.join(out, "figures", "rate_modes.png")), 10000)
+
+    def test_viscous_limit(self):
+        out = os.path.join(self.dir, "viscous")
+        grid("viscous_limit", "--out", out, "--jobs", "1", *SMALL, "--set", "run.average_from_strain=0.01", "--set",
+             "run.observe_interval=2", "--set", "run.snapshot_interval=10", "--param", "ivs=0.2", "--param",
+             "inertial=0.14", "--param", "cap=0.02", "--param", "extra=0.2 0.14 contact.roughness=0.07", "--", "--quiet")
+        with open(os.path.join(out, "results", "viscous_limit.json")) as f:
+            rows = {r["dir"]: r for r in json.load(f)}
+        self.assertEqual(set(rows), {"runs/viscous_limit/iv0.2_I0.14", "runs/viscous_limit/iv0.2_I0.14_roughness0.07"})
+        self.assertEqual([rows[k]["roughness"] for k in sorted(rows)], [0.035, 0.07])
+        plain = rows["runs/viscous_limit/iv0.2_I0.14"]
+        self.assertAlmostEqual(plain["Iv_run"], 0.2, places=9)  # rate mode: the Iv asked is the Iv run
+        self.assertGreater(plain["shell_ratio"], 1)  # frames in the window
+        with open(os.path.join(out, "results", "viscous_limit.md")) as f:
+            self.assertIn("| iv0.2_I0.14_roughness0.07 | 0.2 | 0.14 |", f.read())
+        self.assertGreater(os.path.getsize(os.path.join(out, "figures", "viscous_limit.png")), 10000)
 
 
 if __name__ == "__main__":
