@@ -298,7 +298,8 @@ if(DENSUS_TESTS)
     add_test(NAME sweep_plot COMMAND ${DENSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/sweep/test_sweep_plot.py)
     set_tests_properties(sweep_plot PROPERTIES TIMEOUT 300 ENVIRONMENT "DENSUS=$<TARGET_FILE:densus>;MPLBACKEND=Agg")
     # tools/sweep grid with the real binary at N = 60: stability (a refused case, the run.h5 checks), a continued
-    # chain of the fast sweep (its derived rate), pfv_transient continued by restart.
+    # chain of the fast sweep (its derived rate), pfv_transient continued by restart, rate_control and
+    # viscous_limit through their tables and figures.
     add_test(NAME sweep_grid COMMAND ${DENSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/sweep/test_sweep_grid.py)
     set_tests_properties(sweep_grid PROPERTIES TIMEOUT 300 ENVIRONMENT "DENSUS=$<TARGET_FILE:densus>;MPLBACKEND=Agg")
     # run.xdmf read back by the reference XDMF 3 library (Debian libxdmf-dev, serial build).
