@@ -310,6 +310,116 @@ def derive_dt_limit(a, run_dir):
     return {"time.dt": float(f"{a['factor'] * dt_crit * (1 - 1e-9):.9e}")}
 
 
+# ---- rate_control: the two rate controls (shear.rate_control) at the same rate run
+# Per Iv of the rate mode (nominal I = 0.14): the velocity-mode points (nominal Iv, I) that land on the same
+# Iv_run and I_run, both divided by the rate ratio r = rate run / nominal (so that the viscosity is the same:
+# Iv / I = eta / (d sqrt(rho T_y)) does not depend on the rate). The first pass took r measured before (0.82,
+# 0.72, 0.66), the matched point r from that run (0.805, 0.692, 0.618).
+RATE_I = 0.14
+RATE_VELOCITY = {  # Iv: (matched (Iv, I), first pass (Iv, I))
+    0.05: ((0.0621, 0.1741), (0.061, 0.1707)),
+    0.2: ((0.2891, 0.2024), (0.278, 0.1944)),
+    0.45: ((0.7285, 0.2267), (0.682, 0.2121)),
+}
+
+
+def rate_point(series, mode, iv, i, seed, over, named_seed=False):
+    """One run of scenes/shear_lub.toml (its own packing for its seed) in `mode` at nominal Iv and I; named
+    <mode>_iv<Iv>, with _s<seed> beyond seed 1 (always with named_seed): bench/rate_control/table.py reads
+    the seed from the name."""
+    name = f"{mode}_iv{iv:g}" + (f"_s{seed}" if seed > 1 or named_seed else "")
+    return P.Point(series, name, scene("shear_lub.toml"),
+                   {"shear.rate_control": mode, "fluid.viscous_number": iv, "shear.inertial_number": i,
+                    "particles.seed": seed, **over}, f"{mode}, seed {seed}",
+                   info=(("mode", mode), ("Iv", iv), ("I", i), ("seed", seed)))
+
+
+def rate_control(p):
+    """Seed 1 runs every point; seeds 2..`seeds` repeat the rate points and the matched velocity points, so
+    that the seed-to-seed scatter checks the block-average errors. Each run stops at a relative standard
+    error of mu `target` or at the strain `cap`. long: the matched pair at Iv = 0.05 (seeds 1 and 2) sheared
+    to this fixed strain without the stopping rule, averaged from `long_from` (series rate_long): is the
+    modes' gap at that Iv a start-up memory?"""
+    ivs = [float(x) for x in p["ivs"].split(",")]
+    unknown = set(ivs) - set(RATE_VELOCITY)
+    if unknown:
+        raise ValueError(f"rate_control: no Iv {sorted(unknown)} (Iv: {', '.join(f'{x:g}' for x in RATE_VELOCITY)})")
+    stop = {"run.target_mu_rel_err": p["target"], "run.strain": p["cap"]}
+    pts = []
+    for seed in range(1, p["seeds"] + 1):
+        for iv in ivs:
+            (mv, mi), (fv, fi) = RATE_VELOCITY[iv]
+            pts += [rate_point("rate_control", "rate", iv, RATE_I, seed, stop),
+                    rate_point("rate_control", "velocity", mv, mi, seed, stop)]
+            if seed == 1:
+                pts.append(rate_point("rate_control", "velocity", fv, fi, seed, stop))
+    if p["long"]:
+        fixed = {"run.strain": p["long"], "run.average_from_strain": p["long_from"]}
+        (mv, mi), _ = RATE_VELOCITY[0.05]
+        for seed in (1, 2):
+            pts += [rate_point("rate_long", "rate", 0.05, RATE_I, seed, fixed, True),
+                    rate_point("rate_long", "velocity", mv, mi, seed, fixed, True)]
+    return pts
+
+
+def rate_control_outputs(p):
+    return ["results/rate_control.md", "figures/rate_modes.png"] + (["results/rate_long.md"] if p["long"] else [])
+
+
+def rate_control_analysis(p, densus):
+    bench = os.path.join(ROOT, "bench", "rate_control")
+    cmd = f"{PY} {bench}/table.py runs/rate_control > results/rate_control.md"
+    dirs = "runs/rate_control"
+    if p["long"]:
+        cmd += f" && {PY} {bench}/table.py runs/rate_long > results/rate_long.md"
+        dirs += (f" runs/rate_long --labels 'stopping rule at {100 * p['target']:g} %,"
+                 f"to strain {p['long']:g} from {p['long_from']:g}'")
+    return cmd + f" && {PY} {bench}/figure.py {dirs} --out figures/rate_modes.png"
+
+
+# ---- viscous_limit: mu and phi_bulk against I at fixed Iv in rate mode (the Iv and I asked are those run)
+# The experiments on the pair model's stresses at Iv = 0.45 and 0.2 (bench/results/accuracy.md, "Viscous
+# limit"): rolling and twisting off, shear lubrication off, the roughness doubled.
+VISCOUS_EXPERIMENTS = ("0.45 0.05 lubrication.rolling=false lubrication.twisting=false;"
+                       "0.45 0.05 lubrication.shear=false;0.45 0.05 contact.roughness=0.07;0.2 0.05 contact.roughness=0.07")
+
+
+def viscous_name(iv, i, changes):
+    """iv<Iv>_I<I>, then _<last part of the key><value> per change (contact.roughness=0.07: _roughness0.07):
+    bench/viscous_limit/table.py and plot.py tell the plain points by their one underscore."""
+    return f"iv{iv:g}_I{i:g}" + "".join(f"_{k.rpartition('.')[2]}{v}" for k, v in changes)
+
+
+def viscous_limit(p):
+    """scenes/shear_lub.toml in rate mode, each point preparing its own packing (seed 1: the same packing for
+    every point), stopping at a 2 % relative error of mu or at the strain `cap`; particle frames every 5000
+    steps for the contact-shell solid fraction. The smallest I first: its points have the most steps per unit
+    strain (about 14 800 at I = 0.02, 2 100 at 0.14). extra: more points 'IV I KEY=VALUE ...' separated by ';'
+    (experiments: the page's four)."""
+    rows = [(float(iv), float(i), ()) for i in p["inertial"].split(",") for iv in p["ivs"].split(",")]
+    extra = ";".join(x for x in (VISCOUS_EXPERIMENTS if p["experiments"] else "", p["extra"]) if x)
+    for spec in filter(None, (x.strip() for x in extra.split(";"))):
+        iv, i, *kvs = spec.split()
+        changes = tuple(kv.partition("=")[::2] for kv in kvs)
+        if any(not v for _, v in changes):
+            raise ValueError(f"viscous_limit: extra point '{spec}': expected IV I KEY=VALUE ...")
+        rows.append((float(iv), float(i), changes))
+    pts = []
+    for iv, i, changes in rows:
+        over = {"shear.rate_control": "rate", "fluid.viscous_number": iv, "shear.inertial_number": i,
+                "run.target_mu_rel_err": 0.02, "run.strain": p["cap"], "run.snapshot_interval": 5000, **dict(changes)}
+        pts.append(P.Point("viscous_limit", viscous_name(iv, i, changes), scene("shear_lub.toml"), over,
+                           f"Iv {iv:g}, I {i:g}" + "".join(f", {k} = {v}" for k, v in changes),
+                           info=(("Iv", iv), ("I", i), ("change", " ".join(f"{k}={v}" for k, v in changes)))))
+    return pts
+
+
+def viscous_limit_analysis(p, densus):
+    bench = os.path.join(ROOT, "bench", "viscous_limit")
+    return (f"{PY} {bench}/table.py runs/viscous_limit --json results/viscous_limit.json > results/viscous_limit.md"
+            f" && {PY} {bench}/plot.py results/viscous_limit.json figures/viscous_limit.png")
+
+
 DERIVE = {"continued_rate": derive_continued_rate, "rest_copy": derive_rest_copy, "dt_limit": derive_dt_limit}
 
 
@@ -363,6 +473,26 @@ GRIDS = {
         lambda p: ["results/stability.md", "results/stability.csv", "figures/stability_map.png"],
         lambda p, densus: f"{PY} {ROOT}/bench/stability/run.py . --csv results/stability.csv "
                           f"--figure figures/stability_map.png > results/stability.md"),
+    "rate_control": Grid(
+        "The two rate controls at the same rate run (scenes/shear_lub.toml, N = 1000, full pair model): rate mode "
+        "at nominal I = 0.14 and Iv (ivs: 0.05, 0.2, 0.45), velocity mode at the nominal I and Iv that land on the "
+        "same I_run and Iv_run (a first pass and the matched point); seeds 2..`seeds` repeat the rate and matched "
+        "points. Each run stops at a relative error of mu `target` or at strain `cap`. long: the matched pair at "
+        "Iv = 0.05, seeds 1-2, to this fixed strain averaged from `long_from` (0: none). "
+        "bench/rate_control/table.py and figure.py.",
+        {"ivs": "0.05,0.2,0.45", "seeds": 3, "target": 0.02, "cap": 20.0, "long": 0.0, "long_from": 10.0},
+        rate_control, rate_control_outputs, rate_control_analysis),
+    "viscous_limit": Grid(
+        "The viscous limit: scenes/shear_lub.toml (N = 1000, full pair model) in rate mode at Iv (ivs) and I "
+        "(inertial), the Stokes number I^2/Iv from 1 to 1e-3, each run stopping at a 2 % relative error of mu or "
+        "at strain `cap`; mu against Boyer's law and phi_bulk on the true and the contact-shell volume "
+        "(bench/viscous_limit/table.py: results/viscous_limit.md and .json; plot.py: figures/viscous_limit.png). "
+        "experiments: the pair-model experiments at Iv = 0.45 and 0.2, I = 0.05 (rolling and twisting off, shear "
+        "film off, roughness 0.07); extra: more points 'IV I KEY=VALUE ...' separated by ';'.",
+        {"ivs": "0.45,0.2,0.02", "inertial": "0.02,0.05,0.14", "cap": 12.0, "experiments": False, "extra": ""},
+        viscous_limit,
+        lambda p: ["results/viscous_limit.md", "results/viscous_limit.json", "figures/viscous_limit.png"],
+        viscous_limit_analysis),
 }
 
 
