@@ -79,19 +79,14 @@ std::vector<double> random_rhs(std::size_t n, unsigned seed) {
   for (double& v : b) v = g(rng);
   return b;
 }
-}  // namespace
-
-// A 3D network large enough for CHOLMOD's supernodal factor, tasks on the tree and wide top blocks: the
-// solution satisfies K x = b to round-off, and 1 and 2 threads give the same bits.
-TEST(FactorSolve, SupernodalSweepsSolveTheSystemWithTheSameBitsOnAnyThreadCount) {
-  const Laplacian L = grid(26, 3, 1);
-  PressureSolver s;
+SolverReport factor_supernodal(PressureSolver& s, const Laplacian& L) {
   const SolverReport rep = s.factorize(L.n, L.row, L.col, L.val);
-  ASSERT_TRUE(rep.ok);
+  EXPECT_TRUE(rep.ok);
   EXPECT_EQ(rep.method, "supernodal LLt");
-  EXPECT_GE(rep.sweep_tasks, 2);
-  EXPECT_GE(rep.sweep_wide_blocks, 1);  // the root separator (about 26^2 columns)
-  const std::vector<double> b = random_rhs(L.n, 2);
+  return rep;
+}
+// K x = b solved on 1 and on 2 threads: each to round-off, both the same bits; the solution.
+std::vector<double> solve_on_1_and_2_threads(const PressureSolver& s, const Laplacian& L, const std::vector<double>& b) {
   std::vector<double> x[2];
   for (int t = 1; t <= 2; ++t) {
     tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(t));
@@ -100,10 +95,24 @@ TEST(FactorSolve, SupernodalSweepsSolveTheSystemWithTheSameBitsOnAnyThreadCount)
     EXPECT_LT(backward_error(L, x[t - 1], b), 1e-14) << t << " threads";
   }
   EXPECT_EQ(std::memcmp(x[0].data(), x[1].data(), L.n * sizeof(double)), 0);
+  return x[0];
+}
+}  // namespace
+
+// A 3D network large enough for CHOLMOD's supernodal factor, tasks on the tree and wide top blocks: the
+// solution satisfies K x = b to round-off, and 1 and 2 threads give the same bits.
+TEST(FactorSolve, SupernodalSweepsSolveTheSystemWithTheSameBitsOnAnyThreadCount) {
+  const Laplacian L = grid(26, 3, 1);
+  PressureSolver s;
+  const SolverReport rep = factor_supernodal(s, L);
+  EXPECT_GE(rep.sweep_tasks, 2);
+  EXPECT_GE(rep.sweep_wide_blocks, 1);  // the root separator (about 26^2 columns)
+  const std::vector<double> b = random_rhs(L.n, 2);
+  const std::vector<double> x = solve_on_1_and_2_threads(s, L, b);
   // Repeated solves reuse the buffers: the same result again.
   std::vector<double> again(L.n);
   s.solve(b, again);
-  EXPECT_EQ(std::memcmp(x[0].data(), again.data(), L.n * sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(x.data(), again.data(), L.n * sizeof(double)), 0);
 }
 
 // The same network split into many small tasks (and so a larger top): still the system's solution, the same
@@ -113,20 +122,10 @@ TEST(FactorSolve, ManySmallTasksSolveTheSystem) {
   FactorSolve::max_task_share = 1.0 / 64;
   const Laplacian L = grid(26, 3, 3);
   PressureSolver s;
-  const SolverReport rep = s.factorize(L.n, L.row, L.col, L.val);
+  const SolverReport rep = factor_supernodal(s, L);
   FactorSolve::max_task_share = share;
-  ASSERT_TRUE(rep.ok);
-  EXPECT_EQ(rep.method, "supernodal LLt");
   EXPECT_GE(rep.sweep_tasks, 16);
-  const std::vector<double> b = random_rhs(L.n, 4);
-  std::vector<double> x[2];
-  for (int t = 1; t <= 2; ++t) {
-    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, std::size_t(t));
-    x[t - 1].assign(L.n, 0.0);
-    s.solve(b, x[t - 1]);
-    EXPECT_LT(backward_error(L, x[t - 1], b), 1e-14) << t << " threads";
-  }
-  EXPECT_EQ(std::memcmp(x[0].data(), x[1].data(), L.n * sizeof(double)), 0);
+  solve_on_1_and_2_threads(s, L, random_rhs(L.n, 4));
 }
 
 // A 2D network: CHOLMOD's simplicial factor, solved by CHOLMOD itself.
