@@ -6,10 +6,15 @@
 // Eigen's wrapper does), cholmod_solve2 with reused workspace, and the two triangular sweeps without the
 // permutation; then warm-started preconditioned CG over a sequence of correlated right-hand sides, with its
 // error against the direct solve. CPU time of this thread, medians. Usage: densus_bench_solve [--no-cg] [N ...]
+// DENSUS_SOLVE_HEADER_ONLY=1: PoreFlow's own factorisation and the step's solve on 1 and 2 threads (wall) only;
+// DENSUS_SOLVE_METIS=1: METIS's options, the ordering given to CHOLMOD (a build with METIS's header).
 // --topology: how much of the triangulation survives a displacement of every sphere by d mean radii in a
 // random direction (the question whether a rebuild could keep the symbolic factorisation, which needs the
 // same pores and throats): the fraction of the real cells found again, and whether the set is identical.
 #include <cholmod.h>
+#ifdef DENSUS_HAVE_METIS
+#include <metis.h>
+#endif
 #include <time.h>
 
 #include <Eigen/IterativeLinearSolvers>
@@ -83,6 +88,75 @@ struct Case {
   int kind;      // 0 supernodal LL', 1 simplicial LL', 2 simplicial LDL', 3 supernodal LL' changed to simplicial
 };
 
+#ifdef DENSUS_HAVE_METIS
+// METIS through CHOLMOD against METIS_NodeND called with fewer refinement iterations, the ordering given to
+// CHOLMOD: ordering + symbolic analysis, numeric factorisation, one solve (CPU of this thread, medians of 3).
+void metis_options(const PressureSystem& sys, const std::vector<double>& b) {
+  cholmod_common cm;
+  cholmod_start(&cm);
+  cm.print = 0;
+  cholmod_triplet* T = cholmod_allocate_triplet(sys.n, sys.n, sys.row.size(), -1, CHOLMOD_REAL, &cm);
+  for (std::size_t k = 0; k < sys.row.size(); ++k) {
+    static_cast<int*>(T->i)[k] = sys.row[k];
+    static_cast<int*>(T->j)[k] = sys.col[k];
+    static_cast<double*>(T->x)[k] = sys.value[k];
+  }
+  T->nnz = sys.row.size();
+  cholmod_sparse* A = cholmod_triplet_to_sparse(T, 0, &cm);
+  cholmod_dense* B = cholmod_allocate_dense(sys.n, 1, sys.n, CHOLMOD_REAL, &cm);
+  std::copy(b.begin(), b.end(), static_cast<double*>(B->x));
+  // The graph (both triangles, no diagonal) for METIS.
+  const idx_t n = idx_t(sys.n);
+  std::vector<std::vector<idx_t>> adj(sys.n);
+  for (std::size_t e = 0; e < sys.row.size(); ++e)
+    if (sys.row[e] != sys.col[e]) adj[std::size_t(sys.row[e])].push_back(sys.col[e]), adj[std::size_t(sys.col[e])].push_back(sys.row[e]);
+  std::vector<idx_t> xadj(1, 0), adjncy;
+  for (auto& a : adj) {
+    std::sort(a.begin(), a.end());
+    a.erase(std::unique(a.begin(), a.end()), a.end());
+    adjncy.insert(adjncy.end(), a.begin(), a.end());
+    xadj.push_back(idx_t(adjncy.size()));
+  }
+  // 0: CHOLMOD's own METIS call; 1-10: METIS's refinement iterations; 101-103: one iteration with random
+  // matching (RM) coarsening, one-sided separator refinement, both.
+  for (int niter : {0, 10, 4, 2, 1, 101, 102, 103}) {
+    cm.nmethods = 1;
+    cm.method[0].ordering = niter ? CHOLMOD_GIVEN : CHOLMOD_METIS;
+    cm.postorder = 1;
+    cm.supernodal = CHOLMOD_SUPERNODAL;
+    cholmod_factor* L = nullptr;
+    std::vector<idx_t> perm(sys.n), iperm(sys.n);
+    double t_order = 0;
+    const double ta = time_median(3, [&] {
+      if (L) cholmod_free_factor(&L, &cm);
+      const double t0 = cpu();
+      if (niter) {
+        idx_t opt[METIS_NOPTIONS];
+        METIS_SetDefaultOptions(opt);
+        opt[METIS_OPTION_NITER] = niter > 100 ? 1 : niter;
+        if (niter == 101 || niter == 103) opt[METIS_OPTION_CTYPE] = METIS_CTYPE_RM;
+        if (niter == 102 || niter == 103) opt[METIS_OPTION_RTYPE] = METIS_RTYPE_SEP1SIDED;
+        METIS_NodeND(const_cast<idx_t*>(&n), xadj.data(), adjncy.data(), nullptr, opt, perm.data(), iperm.data());
+      }
+      t_order = cpu() - t0;
+      L = niter ? cholmod_analyze_p(A, reinterpret_cast<int*>(perm.data()), nullptr, 0, &cm) : cholmod_analyze(A, &cm);
+    });
+    const double tf = time_median(3, [&] { cholmod_factorize(A, L, &cm); });
+    const double ts = time_median(21, [&] {
+      cholmod_dense* x = cholmod_solve(CHOLMOD_A, L, B, &cm);
+      cholmod_free_dense(&x, &cm);
+    });
+    std::printf("  niter %2d%s nnz(L) %9.0f  ordering %6.1f ms  ordering + analysis %6.1f ms  factor %6.1f ms  solve %6.3f ms\n",
+                niter, niter ? "" : " (CHOLMOD's METIS call)", cm.lnz, 1e3 * t_order, 1e3 * ta, 1e3 * tf, 1e3 * ts);
+    cholmod_free_factor(&L, &cm);
+  }
+  cholmod_free_dense(&B, &cm);
+  cholmod_free_sparse(&A, &cm);
+  cholmod_free_triplet(&T, &cm);
+  cholmod_finish(&cm);
+}
+#endif
+
 void run(int n, bool cg_too) {
   const testing::Packing p = testing::random_packing(n, 0.6, 1, 0.2, 300, 1e-2);
   PoreFlow f;
@@ -93,6 +167,12 @@ void run(int n, bool cg_too) {
   const int reps = n <= 1000 ? 301 : 41;
   const double t_step = time_median(reps, [&] { f.solve(p.pos, v, p.y_bottom, p.y_top, plates); });
   std::vector<double> b(f.rhs().begin(), f.rhs().end());
+#ifdef DENSUS_HAVE_METIS
+  if (std::getenv("DENSUS_SOLVE_METIS")) {
+    std::printf("N = %d: %zu unknowns\n", n, f.system().n);
+    return metis_options(f.system(), b);
+  }
+#endif
   if (reps_only_header) {
     // Wall time of the step's solve on 1 and 2 threads (the factor's sweeps split over subtrees).
     double wall[2];
