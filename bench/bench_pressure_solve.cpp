@@ -88,6 +88,18 @@ struct Case {
   int kind;      // 0 supernodal LL', 1 simplicial LL', 2 simplicial LDL', 3 supernodal LL' changed to simplicial
 };
 
+// The lower triangle of the system as CHOLMOD's matrix (T: the triplets it came from, freed by the caller).
+cholmod_sparse* cholmod_matrix(const PressureSystem& sys, cholmod_triplet*& T, cholmod_common& cm) {
+  T = cholmod_allocate_triplet(sys.n, sys.n, sys.row.size(), -1, CHOLMOD_REAL, &cm);
+  for (std::size_t k = 0; k < sys.row.size(); ++k) {
+    static_cast<int*>(T->i)[k] = sys.row[k];
+    static_cast<int*>(T->j)[k] = sys.col[k];
+    static_cast<double*>(T->x)[k] = sys.value[k];
+  }
+  T->nnz = sys.row.size();
+  return cholmod_triplet_to_sparse(T, 0, &cm);
+}
+
 #ifdef DENSUS_HAVE_METIS
 // METIS through CHOLMOD against METIS_NodeND called with fewer refinement iterations, the ordering given to
 // CHOLMOD: ordering + symbolic analysis, numeric factorisation, one solve (CPU of this thread, medians of 3).
@@ -95,14 +107,8 @@ void metis_options(const PressureSystem& sys, const std::vector<double>& b) {
   cholmod_common cm;
   cholmod_start(&cm);
   cm.print = 0;
-  cholmod_triplet* T = cholmod_allocate_triplet(sys.n, sys.n, sys.row.size(), -1, CHOLMOD_REAL, &cm);
-  for (std::size_t k = 0; k < sys.row.size(); ++k) {
-    static_cast<int*>(T->i)[k] = sys.row[k];
-    static_cast<int*>(T->j)[k] = sys.col[k];
-    static_cast<double*>(T->x)[k] = sys.value[k];
-  }
-  T->nnz = sys.row.size();
-  cholmod_sparse* A = cholmod_triplet_to_sparse(T, 0, &cm);
+  cholmod_triplet* T = nullptr;
+  cholmod_sparse* A = cholmod_matrix(sys, T, cm);
   cholmod_dense* B = cholmod_allocate_dense(sys.n, 1, sys.n, CHOLMOD_REAL, &cm);
   std::copy(b.begin(), b.end(), static_cast<double*>(B->x));
   // The graph (both triangles, no diagonal) for METIS.
@@ -192,14 +198,8 @@ void run(int n, bool cg_too) {
   cholmod_common cm;
   cholmod_start(&cm);
   cm.print = 0;
-  cholmod_triplet* T = cholmod_allocate_triplet(sys.n, sys.n, sys.row.size(), -1, CHOLMOD_REAL, &cm);
-  for (std::size_t k = 0; k < sys.row.size(); ++k) {
-    static_cast<int*>(T->i)[k] = sys.row[k];
-    static_cast<int*>(T->j)[k] = sys.col[k];
-    static_cast<double*>(T->x)[k] = sys.value[k];
-  }
-  T->nnz = sys.row.size();
-  cholmod_sparse* A = cholmod_triplet_to_sparse(T, 0, &cm);
+  cholmod_triplet* T = nullptr;
+  cholmod_sparse* A = cholmod_matrix(sys, T, cm);
   const double nnzK = 2.0 * double(cholmod_nnz(A, &cm)) - double(sys.n);
   cholmod_dense* B = cholmod_allocate_dense(sys.n, 1, sys.n, CHOLMOD_REAL, &cm);
   std::copy(b.begin(), b.end(), static_cast<double*>(B->x));
