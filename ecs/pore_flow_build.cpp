@@ -150,6 +150,68 @@ NetworkAction network_action(const Settings& set, const World& w) {
 }
 }  // namespace
 
+namespace {
+// The network from the current positions and plates, or from given build inputs (a restart rebuilds the
+// network it saved).
+void rebuild_pore_flow(const Settings& set, World& w, RunRecord& rec, const std::vector<Vec3>* build_pos = nullptr,
+                       const double* build_y = nullptr) {
+  // The network follows the particles from the build positions (flow/pore_network.hpp vertex_positions).
+  Fluid& f = w.fluid;
+  if (!f.flow) f.flow = std::make_shared<PoreFlow>();
+  if (build_pos) {
+    f.build_pos = *build_pos;
+    f.build_y[0] = build_y[0];
+    f.build_y[1] = build_y[1];
+  } else {
+    f.build_pos = w.p.pos;
+    f.build_y[0] = w.plates[0].y;
+    f.build_y[1] = w.plates[1].y;
+  }
+  const IdInputs in = id_inputs(w, f.build_pos);
+  f.flow->rebuild(w.box, in.pos, in.radius, f.build_y[0], f.build_y[1], flow_params(set));
+  to_current_order(w);
+  use_build(set, w, rec);
+}
+
+// A lagged build from the current positions, adopted at step + fluid.rebuild_lag.
+void start_pore_flow(const Settings& set, World& w) {
+  Fluid& f = w.fluid;
+  f.next_pos = w.p.pos;
+  f.next_y[0] = w.plates[0].y;
+  f.next_y[1] = w.plates[1].y;
+  f.next_step = w.step + set.flow_rebuild_lag;
+  start(set, w);
+}
+
+// The lagged build replaces the current network (waiting for it if its thread has not finished).
+void adopt_pore_flow(const Settings& set, World& w, RunRecord& rec) {
+  Fluid& f = w.fluid;
+  const auto t0 = std::chrono::steady_clock::now();
+  f.flow->adopt_rebuild();
+  rec.flow.seconds_wait += since(t0);
+  to_current_order(w);
+  f.build_pos.swap(f.next_pos);
+  f.build_y[0] = f.next_y[0];
+  f.build_y[1] = f.next_y[1];
+  f.next_pos.clear();
+  f.next_step = -1;
+  use_build(set, w, rec);
+}
+
+// A restart keeps the network's build inputs (and those of a lagged build under way), not the network:
+// rebuild it from them (same mesh, same factor) when it is missing.
+void restore_pore_flow(const Settings& set, World& w, RunRecord& rec) {
+  Fluid& f = w.fluid;
+  if (f.flow || !set.fluid_coupling || w.phase != Phase::shear) return;
+  if (f.build_pos.size() == w.p.size())
+    rebuild_pore_flow(set, w, rec, &f.build_pos, f.build_y);
+  else
+    rebuild_pore_flow(set, w, rec);
+  if (f.next_step >= 0 && f.next_pos.size() == w.p.size()) start(set, w);
+}
+
+}  // namespace
+
 void update_pore_network(const Settings& set, World& w, RunRecord& rec) {
   Fluid& f = w.fluid;
   f.action = NetworkAction::keep;
@@ -179,59 +241,6 @@ void renumber_pore_flow(World& w, std::span<const uint32_t> order) {
   if (!w.fluid.flow) return;
   w.fluid.flow->permute_particles(order);
   update_pore_vertices(w);
-}
-
-void rebuild_pore_flow(const Settings& set, World& w, RunRecord& rec, const std::vector<Vec3>* build_pos,
-                       const double* build_y) {
-  // The network follows the particles from the build positions (flow/pore_network.hpp vertex_positions).
-  Fluid& f = w.fluid;
-  if (!f.flow) f.flow = std::make_shared<PoreFlow>();
-  if (build_pos) {
-    f.build_pos = *build_pos;
-    f.build_y[0] = build_y[0];
-    f.build_y[1] = build_y[1];
-  } else {
-    f.build_pos = w.p.pos;
-    f.build_y[0] = w.plates[0].y;
-    f.build_y[1] = w.plates[1].y;
-  }
-  const IdInputs in = id_inputs(w, f.build_pos);
-  f.flow->rebuild(w.box, in.pos, in.radius, f.build_y[0], f.build_y[1], flow_params(set));
-  to_current_order(w);
-  use_build(set, w, rec);
-}
-
-void start_pore_flow(const Settings& set, World& w) {
-  Fluid& f = w.fluid;
-  f.next_pos = w.p.pos;
-  f.next_y[0] = w.plates[0].y;
-  f.next_y[1] = w.plates[1].y;
-  f.next_step = w.step + set.flow_rebuild_lag;
-  start(set, w);
-}
-
-void adopt_pore_flow(const Settings& set, World& w, RunRecord& rec) {
-  Fluid& f = w.fluid;
-  const auto t0 = std::chrono::steady_clock::now();
-  f.flow->adopt_rebuild();
-  rec.flow.seconds_wait += since(t0);
-  to_current_order(w);
-  f.build_pos.swap(f.next_pos);
-  f.build_y[0] = f.next_y[0];
-  f.build_y[1] = f.next_y[1];
-  f.next_pos.clear();
-  f.next_step = -1;
-  use_build(set, w, rec);
-}
-
-void restore_pore_flow(const Settings& set, World& w, RunRecord& rec) {
-  Fluid& f = w.fluid;
-  if (f.flow || !set.fluid_coupling || w.phase != Phase::shear) return;
-  if (f.build_pos.size() == w.p.size())
-    rebuild_pore_flow(set, w, rec, &f.build_pos, f.build_y);
-  else
-    rebuild_pore_flow(set, w, rec);
-  if (f.next_step >= 0 && f.next_pos.size() == w.p.size()) start(set, w);
 }
 
 }  // namespace densus

@@ -1,7 +1,7 @@
-// When and how the DEM-PFV pore network is (re)built in a run (the pore_network system, ahead of the pair list) (docs/pore_flow.md section 3.4): with the pair
-// list, on its own criterion (fluid.rebuild = "edges"), or lagged (fluid.rebuild_lag: built from one step's
-// positions on the run's other thread and adopted a fixed number of steps later), and what every build is
-// checked for (the factorisation, the explicit drag's stiffness).
+// When and how the DEM-PFV pore network is (re)built in a run, by the pore_network system ahead of the pair
+// list (docs/pore_flow.md section 3.4): with the pair list, on its own criterion (fluid.rebuild = "edges"), or
+// lagged (fluid.rebuild_lag: built from one step's positions on the run's other thread and adopted a fixed
+// number of steps later), and what every build is checked for (flow/network_checks.hpp).
 #pragma once
 #include "ecs/run_record.hpp"
 #include "ecs/settings.hpp"
@@ -20,18 +20,5 @@ void update_pore_network(const Settings& set, World& w, RunRecord& rec);
 // The current network renumbered with a reorder of the particles (a lagged build under way is in id order
 // and renumbered when adopted).
 void renumber_pore_flow(World& w, std::span<const uint32_t> order);
-
-// The DEM-PFV pore network (fluid.coupling) from the current positions and plates, or from given build
-// inputs (a restart rebuilds the network it saved); accumulates the build timings in w.fluid.
-void rebuild_pore_flow(const Settings& set, World& w, RunRecord& rec, const std::vector<Vec3>* build_pos = nullptr,
-                       const double* build_y = nullptr);
-// A lagged build from the current positions, adopted at step + fluid.rebuild_lag.
-void start_pore_flow(const Settings& set, World& w);
-// The lagged build replaces the current network (waiting for it if its thread has not finished).
-void adopt_pore_flow(const Settings& set, World& w, RunRecord& rec);
-// A restart keeps the network's build inputs (and those of a lagged build under way), not the network:
-// rebuild it from them (same mesh, same factor) if it is missing in the shear phase of a coupled run.
-// Called before the rebuild test.
-void restore_pore_flow(const Settings& set, World& w, RunRecord& rec);
 
 }  // namespace densus

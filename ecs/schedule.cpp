@@ -117,7 +117,10 @@ std::string Trigger::describe() const {
 }
 
 namespace {
-void check_declared_writes(const System& sys, const Context& c, const std::map<std::string, uint64_t>& before) {
+// The system run between two fingerprints of the world; a component it changed must be a declared write.
+void run_checking_writes(const System& sys, Context& c) {
+  const std::map<std::string, uint64_t> before = component_fingerprints(c.world);
+  sys.run(c);
   for (const auto& [name, h] : component_fingerprints(c.world)) {
     const auto b = before.find(name);
     if (b != before.end() && b->second == h) continue;
@@ -149,13 +152,13 @@ void Schedule::run_once(Context& c) {
       for (const Cadence* k : t.on) any = any || acts[k->id];
       if (!any) continue;
     }
-    std::map<std::string, uint64_t> before;
-    if (check_writes) before = component_fingerprints(c.world);
     const auto t0 = clock::now();
-    e.system->run(c);
+    if (check_writes)
+      run_checking_writes(*e.system, c);
+    else
+      e.system->run(c);
     e.seconds += std::chrono::duration<double>(clock::now() - t0).count();
     ++e.calls;
-    if (check_writes) check_declared_writes(*e.system, c, before);
   }
 }
 

@@ -70,7 +70,7 @@ std::map<std::string, uint64_t> component_fingerprints(const World& w) {
   put("walls.slip", slip);
   put("plates", Hash().add(w.plates));
   put("box", Hash().add(w.box.Lx).add(w.box.Lz));
-  put("box.lees_edwards", Hash().add(w.box));
+  put("box.lees_edwards", Hash().add(w.box.Ly).add(w.box.le_offset).add(w.box.le_speed));
   put("clock", Hash().add(w.phase).add(w.step).add(w.prepare_steps).add(w.time).add(w.strain).add(w.dt).add(w.plate_speed));
   put("neighbours.reference", Hash().add(w.ref_pos).add(w.ref_box).add(w.ref_step).add(w.ref_strain).add(w.neighbour_builds));
   put("particles.lub_rate", Hash().add(w.lub_D));

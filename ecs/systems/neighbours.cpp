@@ -2,6 +2,7 @@
 // when the pore_network system built, started or adopted a network this step (its mesh gives the edges).
 // It also writes the build's reference (neighbours.reference: positions, step, strain).
 #include "ecs/neighbour_rebuild.hpp"
+#include "ecs/pore_flow_build.hpp"
 #include "ecs/schedule.hpp"
 
 namespace densus::systems {
@@ -30,8 +31,12 @@ extern const System neighbours{
     always,
     [](Context& c) {
       const World& w = c.world;
-      const bool new_mesh = c.settings.fluid_coupling && w.phase == Phase::shear && w.fluid.action != NetworkAction::keep;
-      if (new_mesh || rebuild_due(c.settings, w)) rebuild_neighbours(c.settings, c.world, c.record);
+      const bool coupled_shear = c.settings.fluid_coupling && w.phase == Phase::shear;
+      const bool new_mesh = coupled_shear && w.fluid.action != NetworkAction::keep;
+      // Where the network follows the pair list ("displacement" mode), pore_network has run this very test
+      // on the same state this step: a kept network means the list is not due either.
+      const bool tested = coupled_shear && !kept_network(c.settings, w);
+      if (new_mesh || (!tested && rebuild_due(c.settings, w))) rebuild_neighbours(c.settings, c.world, c.record);
     },
 };
 
