@@ -270,6 +270,21 @@ if(DENSUS_TESTS)
   # that the check must refuse.
   add_test(NAME layers COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/check-layers ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME layers_self_test COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/check-layers --self-test)
+  # Declared access is checked by the compiler (ecs/access.hpp): a system that reads what its view does not
+  # declare, writes what it declares as a read, or hands its view to a helper that reaches more does not compile;
+  # the same system within its declaration does (the control).
+  set(access_probe ${CMAKE_CXX_COMPILER} -std=c++20 -fsyntax-only -I${CMAKE_CURRENT_SOURCE_DIR}
+      ${CMAKE_CURRENT_SOURCE_DIR}/tests/compile_fail/undeclared_access.cpp)
+  add_test(NAME declared_access_compiles COMMAND ${access_probe} -DDENSUS_CASE=0)
+  add_test(NAME undeclared_read_does_not_compile COMMAND ${access_probe} -DDENSUS_CASE=1)
+  add_test(NAME write_to_a_read_does_not_compile COMMAND ${access_probe} -DDENSUS_CASE=2)
+  add_test(NAME wider_helper_does_not_compile COMMAND ${access_probe} -DDENSUS_CASE=3)
+  set_tests_properties(undeclared_read_does_not_compile PROPERTIES PASS_REGULAR_EXPRESSION
+                       "this view does not declare the component")
+  set_tests_properties(write_to_a_read_does_not_compile PROPERTIES PASS_REGULAR_EXPRESSION
+                       "read-only|const-qualified")
+  set_tests_properties(wider_helper_does_not_compile PROPERTIES PASS_REGULAR_EXPRESSION
+                       "the helper's view reads a component the caller's view does not declare")
   if(DENSUS_PYTHON)
     # The analysis package tools/python/densus_analysis with Debian's python3 (numpy, h5py, matplotlib): synthetic
     # data with known answers, and two 200-sphere runs of this densus against which the row stress, block averages

@@ -164,7 +164,7 @@ void BM_NeighbourRebuild(benchmark::State& state) {
     state.PauseTiming();
     World w = base;
     state.ResumeTiming();
-    rebuild_neighbours(sim.settings(), w, rec);
+    rebuild_neighbours(sim.settings(), NeighbourView(w), rec);
     benchmark::DoNotOptimize(w.pairs.i.data());
   }
   report(state, double(base.p.size()), "particle", 0);

@@ -111,29 +111,29 @@ void remap_pairs(Pairs& q, std::span<const uint32_t> rank) {
 
 }  // namespace
 
-std::vector<uint32_t> space_order(const World& w, double cell) {
-  std::vector<uint32_t> order = space_curve == SpaceCurve::hilbert ? hilbert_order(w.box, w.p.pos, cell)
-                                                                    : morton_order(w.box, w.p.pos, cell);
+std::vector<uint32_t> space_order(const Box& box, std::span<const Vec3> pos, double cell) {
+  std::vector<uint32_t> order =
+      space_curve == SpaceCurve::hilbert ? hilbert_order(box, pos, cell) : morton_order(box, pos, cell);
   for (std::size_t k = 0; k < order.size(); ++k)
     if (order[k] != k) return order;
   return {};
 }
 
-void reorder_world(World& w, std::span<const uint32_t> order) {
-  Particles& p = w.p;
-  p.for_each_field([&](const ParticleFieldInfo&, auto& v) { permute(order, v); });
+void reorder_world(ReorderView v, std::span<const uint32_t> order) {
+  v.get<key::particle_table>().for_each_field([&](const ParticleFieldInfo&, auto& f) { permute(order, f); });
+  WallContacts& walls = v.get<key::wall_table>();
   for (int s = 0; s < 2; ++s) {
-    permute(order, w.walls.spring[s]);
-    permute(order, w.walls.force[s]);
-    permute(order, w.walls.torque[s]);
-    permute(order, w.walls.gap[s]);
+    permute(order, walls.spring[s]);
+    permute(order, walls.force[s]);
+    permute(order, walls.torque[s]);
+    permute(order, walls.gap[s]);
   }
-  permute(order, w.ref_pos);
-  permute(order, w.lub_D);
-  permute(order, w.fluid.force);
-  permute(order, w.fluid.build_pos);
-  permute(order, w.fluid.next_pos);
-  remap_pairs(w.pairs, inverse_order(order));
+  permute(order, v.get<key::neighbour_reference>().pos);
+  permute(order, v.get<key::particles::lub_rate>());
+  permute(order, v.get<key::particles::f_fluid>());
+  permute(order, v.get<key::fluid::network>().build_pos);
+  permute(order, v.get<key::fluid::next_network>().pos);
+  remap_pairs(v.get<key::pair_table>(), inverse_order(order));
 }
 
 std::vector<uint32_t> id_order(std::span<const int64_t> id) {

@@ -10,6 +10,7 @@
 #include <span>
 #include <vector>
 
+#include "ecs/access.hpp"
 #include "ecs/world.hpp"
 
 namespace densus {
@@ -17,11 +18,15 @@ namespace densus {
 // Reorder the world's particles by `order` (order[new] = old): particle components, plate contacts,
 // per-particle lubrication and fluid state, and the pair table (indices remapped, i < j restored by
 // swapping a pair's ends with its vector fields turned to the other end, sorted again by (i, j)).
-// The CSR index and ref_pos are the caller's to rebuild (the neighbour rebuild does).
-void reorder_world(World& w, std::span<const uint32_t> order);
+// The CSR index and ref_pos are the caller's to rebuild (the neighbour rebuild does). The pore network's own
+// particle indices are renumbered by ecs/pore_flow_build.hpp renumber_pore_flow.
+using ReorderView =
+    View<Reads<>, Writes<key::particle_table, key::wall_table, key::particles::lub_rate, key::particles::f_fluid,
+                         key::neighbour_reference, key::fluid::network, key::fluid::next_network, key::pair_table>>;
+void reorder_world(ReorderView v, std::span<const uint32_t> order);
 
-// The Morton order of the current positions on cells of `cell`; empty when it is already the order.
-std::vector<uint32_t> space_order(const World& w, double cell);
+// The Morton order of the positions on cells of `cell`; empty when it is already the order.
+std::vector<uint32_t> space_order(const Box& box, std::span<const Vec3> pos, double cell);
 
 // Positions of the particles in id order: perm[k] = index of the particle with the k-th smallest id;
 // empty when the particles are already in id order (the usual case without reordering).

@@ -26,9 +26,13 @@ double since(std::chrono::steady_clock::time_point t0) {
 // (2 max|non-affine displacement| + strain * reach) over-estimates it: the pair list needs a bound over
 // every pair within reach, the network only its edges. Depends only on the build inputs and the current
 // positions, so a restart (which rebuilds the same network) decides the same.
-bool network_due(const Settings& set, const World& w) {
-  if (!w.fluid.flow) return true;
-  return w.fluid.flow->edge_change(w.p.pos) > 2 * set.tri_rebuild_displacement * set.radius_mean;
+namespace P = key::particles;
+using Net = PoreNetworkView;
+
+bool network_due(const Settings& set, Net v) {
+  const auto& flow = v.get<key::fluid::network>().flow;
+  if (!flow) return true;
+  return flow->edge_change(v.get<P::pos>()) > 2 * set.tri_rebuild_displacement * set.radius_mean;
 }
 
 // A network is built from its inputs in particle-id order and then renumbered to the run's current order:
@@ -40,29 +44,30 @@ struct IdInputs {
   std::vector<Vec3> pos;
   std::vector<double> radius;
 };
-IdInputs id_inputs(const World& w, const std::vector<Vec3>& pos) {
+IdInputs id_inputs(Net v, const std::vector<Vec3>& pos) {
   IdInputs in;
-  in.by_id = id_order(w.p.id);
+  const auto& radius = v.get<P::radius>();
+  in.by_id = id_order(v.get<P::id>());
   if (in.by_id.empty()) {
     in.pos = pos;
-    in.radius = w.p.radius;
+    in.radius = radius;
     return in;
   }
   in.pos.resize(pos.size());
   in.radius.resize(pos.size());
   for (std::size_t k = 0; k < pos.size(); ++k) {
     in.pos[k] = pos[in.by_id[k]];
-    in.radius[k] = w.p.radius[in.by_id[k]];
+    in.radius[k] = radius[in.by_id[k]];
   }
   return in;
 }
 // The built network, numbered by id rank, renumbered to the current indices.
-void to_current_order(World& w) {
-  const std::vector<uint32_t> by_id = id_order(w.p.id);
+void to_current_order(Net v) {
+  const std::vector<uint32_t> by_id = id_order(v.get<P::id>());
   if (by_id.empty()) return;
   std::vector<uint32_t> order(by_id.size());  // order[current index] = id rank
   for (std::size_t k = 0; k < by_id.size(); ++k) order[by_id[k]] = uint32_t(k);
-  w.fluid.flow->permute_particles(order);
+  v.get<key::fluid::network>().flow->permute_particles(order);
 }
 
 FlowParams flow_params(const Settings& set) {
@@ -71,18 +76,19 @@ FlowParams flow_params(const Settings& set) {
   return fp;
 }
 
-void update_pore_vertices(World& w) {
-  Fluid& f = w.fluid;
-  const PoreNetwork& net = f.flow->network();
-  f.pore_vertices.resize(4 * net.size());
+void update_pore_vertices(RenumberView v) {
+  const auto net_ref = v.get<key::fluid::network>();
+  const PoreNetwork& net = net_ref.flow->network();
+  net_ref.pore_vertices.resize(4 * net.size());
   for (std::size_t r = 0; r < net.size(); ++r)
     for (std::size_t k = 0; k < 4; ++k)
-      f.pore_vertices[4 * r + k] = f.flow->mesh().vertex_particle[std::size_t(net.vertex[r][k])];
+      net_ref.pore_vertices[4 * r + k] = net_ref.flow->mesh().vertex_particle[std::size_t(net.vertex[r][k])];
 }
 
 // What every network build is checked for, when it is put to use.
-void use_build(const Settings& set, World& w, RunRecord& rec) {
-  Fluid& f = w.fluid;
+void use_build(const Settings& set, Net v, RunRecord& rec) {
+  const auto f = v.get<key::fluid::network>();
+  const auto clock = v.get<key::clock>();
   RunRecord::Flow& rf = rec.flow;
   const FlowBuildReport& r = f.flow->report();
   rf.seconds_triangulation += r.seconds_triangulation;
@@ -94,153 +100,163 @@ void use_build(const Settings& set, World& w, RunRecord& rec) {
   // network without an imposed pressure, throats closed to zero); counted and said, and the pore_flow
   // system then checks every solve's mass balance.
   const SolverReport& s = r.solver;
-  const std::string where = "shear step " + std::to_string(w.step) + ": the pore network's pressure matrix (" +
-                            std::to_string(r.unknowns) + " unknown pores, " + std::to_string(r.throats) +
-                            " throats)";
+  const std::string where = "shear step " + std::to_string(clock.step) + ": the pore network's pressure matrix (" +
+                            std::to_string(r.unknowns) + " unknown pores, " + std::to_string(r.throats) + " throats)";
   if (!s.ok) throw RunError(where + " " + factorisation_failure(s));
   if (s.failed_row >= 0) {
     ++rf.fallback_factorisations;
-    if (rf.first_fallback_step < 0) rf.first_fallback_step = w.step;
+    if (rf.first_fallback_step < 0) rf.first_fallback_step = clock.step;
     rf.worst_relative_shift = std::max(rf.worst_relative_shift, s.relative_shift);
     if (rf.fallback_factorisations <= 3)
       std::fprintf(stderr, "densus: warning: %s %s\n", where.c_str(), factorisation_fallback(s).c_str());
   }
-  update_pore_vertices(w);
+  update_pore_vertices(v);
   // Stop with the cause rather than an overlap or a runaway later (flow/network_checks.hpp).
-  const DragStiffness d = drag_stiffness(f.flow->network(), f.pore_vertices, w.p.mass, w.p.body, w.dt);
+  const DragStiffness d =
+      drag_stiffness(f.flow->network(), f.pore_vertices, v.get<P::mass>(), v.get<P::body>(), clock.dt);
   f.max_dt_D = d.max_dt_D;
   if (f.max_dt_D > drag_stiffness_limit)
-    throw RunError("shear step " + std::to_string(w.step) + ": the DEM-PFV drag on particle " +
-                   std::to_string(w.p.id[d.worst]) + " is too stiff for the explicit step (dt D_fluid = " +
+    throw RunError("shear step " + std::to_string(clock.step) + ": the DEM-PFV drag on particle " +
+                   std::to_string(v.get<P::id>()[d.worst]) + " is too stiff for the explicit step (dt D_fluid = " +
                    std::to_string(f.max_dt_D) + " > " + std::to_string(drag_stiffness_limit) +
                    ", nearly closed pores): lower time.step_factor (dt scales it linearly) or raise "
                    "fluid.conductance_floor");
   const PoreNetwork& net = f.flow->network();
-  f.force.assign(w.p.size(), Vec3{});
-  f.pressure.assign(net.size(), 0.0);
-  f.volume.assign(net.size(), 0.0);
+  v.get<P::f_fluid>().assign(v.get<P::pos>().size(), Vec3{});
+  v.get<key::fluid::pressure>().assign(net.size(), 0.0);
+  v.get<key::fluid::volume>().assign(net.size(), 0.0);
 }
 
 // The lagged build on its own thread when the run has another one (PoreFlow::start_rebuild then runs the
 // step's loops on the calling thread alone until the adoption, so the two do not share a core).
-void start(const Settings& set, World& w) {
-  Fluid& f = w.fluid;
-  const IdInputs in = id_inputs(w, f.next_pos);
-  f.flow->start_rebuild(w.box, in.pos, in.radius, f.next_y[0], f.next_y[1], flow_params(set), worker_count() > 1);
+void start(const Settings& set, Net v) {
+  const auto next = v.get<key::fluid::next_network>();
+  const IdInputs in = id_inputs(v, next.pos);
+  v.get<key::fluid::network>().flow->start_rebuild(v.get<key::box>(), in.pos, in.radius, next.y[0], next.y[1],
+                                                   flow_params(set), worker_count() > 1);
 }
 
 }  // namespace
 
 // The pore network (and the lubrication edges taken from its mesh) is kept across pair-list rebuilds until
 // its own criterion fires.
-bool kept_network(const Settings& set, const World& w) {
-  return set.fluid_coupling && set.flow_rebuild_edges && w.phase == Phase::shear;
+bool kept_network(const Settings& set, Phase phase) {
+  return set.fluid_coupling && set.flow_rebuild_edges && phase == Phase::shear;
 }
 
 namespace {
 // What is due this step (the network exists): "displacement" mode builds with the pair list; "edges" mode
 // by its own criterion, starting a lagged build at once, else building on a step the pair list is due.
-NetworkAction network_action(const Settings& set, const World& w) {
-  const Fluid& f = w.fluid;
-  if (!kept_network(set, w)) return rebuild_due(set, w) ? NetworkAction::build : NetworkAction::keep;
-  if (f.next_step >= 0) return w.step >= f.next_step ? NetworkAction::adopt : NetworkAction::keep;
-  if (!network_due(set, w)) return NetworkAction::keep;
+NetworkAction network_action(const Settings& set, Net v) {
+  const auto clock = v.get<key::clock>();
+  const auto next = v.get<key::fluid::next_network>();
+  if (!kept_network(set, clock.phase)) return rebuild_due(set, v) ? NetworkAction::build : NetworkAction::keep;
+  if (next.step >= 0) return clock.step >= next.step ? NetworkAction::adopt : NetworkAction::keep;
+  if (!network_due(set, v)) return NetworkAction::keep;
   if (set.flow_rebuild_lag > 0) return NetworkAction::start;
-  return rebuild_due(set, w) ? NetworkAction::build : NetworkAction::keep;
+  return rebuild_due(set, v) ? NetworkAction::build : NetworkAction::keep;
 }
 }  // namespace
 
 namespace {
 // The network from the current positions and plates, or from given build inputs (a restart rebuilds the
 // network it saved).
-void rebuild_pore_flow(const Settings& set, World& w, RunRecord& rec, const std::vector<Vec3>* build_pos = nullptr,
+void rebuild_pore_flow(const Settings& set, Net v, RunRecord& rec, const std::vector<Vec3>* build_pos = nullptr,
                        const double* build_y = nullptr) {
   // The network follows the particles from the build positions (flow/pore_network.hpp vertex_positions).
-  Fluid& f = w.fluid;
+  const auto f = v.get<key::fluid::network>();
+  const auto& plates = v.get<key::plates>();
   if (!f.flow) f.flow = std::make_shared<PoreFlow>();
   if (build_pos) {
-    f.build_pos = *build_pos;
+    if (build_pos != &f.build_pos) f.build_pos = *build_pos;
     f.build_y[0] = build_y[0];
     f.build_y[1] = build_y[1];
   } else {
-    f.build_pos = w.p.pos;
-    f.build_y[0] = w.plates[0].y;
-    f.build_y[1] = w.plates[1].y;
+    f.build_pos = v.get<P::pos>();
+    f.build_y[0] = plates[0].y;
+    f.build_y[1] = plates[1].y;
   }
-  const IdInputs in = id_inputs(w, f.build_pos);
-  f.flow->rebuild(w.box, in.pos, in.radius, f.build_y[0], f.build_y[1], flow_params(set));
-  to_current_order(w);
-  use_build(set, w, rec);
+  const IdInputs in = id_inputs(v, f.build_pos);
+  f.flow->rebuild(v.get<key::box>(), in.pos, in.radius, f.build_y[0], f.build_y[1], flow_params(set));
+  to_current_order(v);
+  use_build(set, v, rec);
 }
 
 // A lagged build from the current positions, adopted at step + fluid.rebuild_lag.
-void start_pore_flow(const Settings& set, World& w) {
-  Fluid& f = w.fluid;
-  f.next_pos = w.p.pos;
-  f.next_y[0] = w.plates[0].y;
-  f.next_y[1] = w.plates[1].y;
-  f.next_step = w.step + set.flow_rebuild_lag;
-  start(set, w);
+void start_pore_flow(const Settings& set, Net v) {
+  const auto next = v.get<key::fluid::next_network>();
+  const auto& plates = v.get<key::plates>();
+  next.pos = v.get<P::pos>();
+  next.y[0] = plates[0].y;
+  next.y[1] = plates[1].y;
+  next.step = v.get<key::clock>().step + set.flow_rebuild_lag;
+  start(set, v);
 }
 
 // The lagged build replaces the current network (waiting for it if its thread has not finished).
-void adopt_pore_flow(const Settings& set, World& w, RunRecord& rec) {
-  Fluid& f = w.fluid;
+void adopt_pore_flow(const Settings& set, Net v, RunRecord& rec) {
+  const auto f = v.get<key::fluid::network>();
+  const auto next = v.get<key::fluid::next_network>();
   const auto t0 = std::chrono::steady_clock::now();
   f.flow->adopt_rebuild();
   rec.flow.seconds_wait += since(t0);
-  to_current_order(w);
-  f.build_pos.swap(f.next_pos);
-  f.build_y[0] = f.next_y[0];
-  f.build_y[1] = f.next_y[1];
-  f.next_pos.clear();
-  f.next_step = -1;
-  use_build(set, w, rec);
+  to_current_order(v);
+  f.build_pos.swap(next.pos);
+  f.build_y[0] = next.y[0];
+  f.build_y[1] = next.y[1];
+  next.pos.clear();
+  next.step = -1;
+  use_build(set, v, rec);
 }
 
 // A restart keeps the network's build inputs (and those of a lagged build under way), not the network:
 // rebuild it from them (same mesh, same factor) when it is missing.
-void restore_pore_flow(const Settings& set, World& w, RunRecord& rec) {
-  Fluid& f = w.fluid;
-  if (f.flow || !set.fluid_coupling || w.phase != Phase::shear) return;
-  if (f.build_pos.size() == w.p.size())
-    rebuild_pore_flow(set, w, rec, &f.build_pos, f.build_y);
+void restore_pore_flow(const Settings& set, Net v, RunRecord& rec) {
+  const auto f = v.get<key::fluid::network>();
+  const auto next = v.get<key::fluid::next_network>();
+  const std::size_t n = v.get<P::pos>().size();
+  if (f.flow || !set.fluid_coupling || v.get<key::clock>().phase != Phase::shear) return;
+  if (f.build_pos.size() == n)
+    rebuild_pore_flow(set, v, rec, &f.build_pos, f.build_y);
   else
-    rebuild_pore_flow(set, w, rec);
-  if (f.next_step >= 0 && f.next_pos.size() == w.p.size()) start(set, w);
+    rebuild_pore_flow(set, v, rec);
+  if (next.step >= 0 && next.pos.size() == n) start(set, v);
 }
 
 }  // namespace
 
-void update_pore_network(const Settings& set, World& w, RunRecord& rec) {
-  Fluid& f = w.fluid;
-  f.action = NetworkAction::keep;
-  if (!set.fluid_coupling || w.phase != Phase::shear) return;
+void update_pore_network(const Settings& set, PoreNetworkView v, RunRecord& rec) {
+  auto& action = v.get<key::fluid::mesh_action>();
+  const auto f = v.get<key::fluid::network>();
+  const auto clock = v.get<key::clock>();
+  action = NetworkAction::keep;
+  if (!set.fluid_coupling || clock.phase != Phase::shear) return;
   const auto t0 = std::chrono::steady_clock::now();
   if (!f.flow) {
     // The first network of the shear (built now, and the pair list with it), or a restart's (rebuilt from
     // the inputs it saved, with the pair list it saved; then what is due this step).
-    const bool saved = f.build_pos.size() == w.p.size();
-    restore_pore_flow(set, w, rec);
+    const bool saved = f.build_pos.size() == v.get<P::pos>().size();
+    restore_pore_flow(set, v, rec);
     if (!saved) {
-      f.action = NetworkAction::build;
+      action = NetworkAction::build;
       ++rec.triangulation_builds;
       rec.triangulation_seconds += since(t0);
       return;
     }
   }
-  f.action = network_action(set, w);
-  if (f.action == NetworkAction::build) rebuild_pore_flow(set, w, rec);
-  if (f.action == NetworkAction::start) start_pore_flow(set, w);
-  if (f.action == NetworkAction::adopt) adopt_pore_flow(set, w, rec);
-  if (f.action == NetworkAction::build || f.action == NetworkAction::adopt) ++rec.triangulation_builds;
-  if (f.action != NetworkAction::keep) rec.triangulation_seconds += since(t0);
+  action = network_action(set, v);
+  if (action == NetworkAction::build) rebuild_pore_flow(set, v, rec);
+  if (action == NetworkAction::start) start_pore_flow(set, v);
+  if (action == NetworkAction::adopt) adopt_pore_flow(set, v, rec);
+  if (action == NetworkAction::build || action == NetworkAction::adopt) ++rec.triangulation_builds;
+  if (action != NetworkAction::keep) rec.triangulation_seconds += since(t0);
 }
 
-void renumber_pore_flow(World& w, std::span<const uint32_t> order) {
-  if (!w.fluid.flow) return;
-  w.fluid.flow->permute_particles(order);
-  update_pore_vertices(w);
+void renumber_pore_flow(RenumberView v, std::span<const uint32_t> order) {
+  const auto f = v.get<key::fluid::network>();
+  if (!f.flow) return;
+  f.flow->permute_particles(order);
+  update_pore_vertices(v);
 }
 
 }  // namespace densus

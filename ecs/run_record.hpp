@@ -1,7 +1,7 @@
 // What a run counts and times: builds, factorisation fallbacks and wall-clock parts, for the log and
 // summary.json. Not state: a continued run counts anew from its restart (the restart table,
 // ecs/io/restart_state.hpp, lists the state). Held by the run beside the World (ecs/simulation.hpp) and handed
-// to the systems in their Context.
+// to the systems in their Step (ecs/schedule.hpp).
 #pragma once
 #include <cstdint>
 

@@ -19,21 +19,6 @@ const std::vector<std::string>& state_components() {
   return names;
 }
 
-
-std::vector<Access> pair_field_accesses(bool PairFieldInfo::*which) {
-  static const std::vector<std::string> names = [] {  // storage the string_views point into
-    std::vector<std::string> n;
-    for (const PairFieldInfo& f : pair_fields()) n.push_back(std::string("pairs.") + f.name);
-    return n;
-  }();
-  std::vector<Access> out;
-  for (std::size_t k = 0; k < pair_fields().size(); ++k) {
-    const PairFieldInfo& f = pair_fields()[k];
-    if (!which || f.*which) out.emplace_back(std::string_view(names[k]), f.lub_only ? lubricated : nullptr);
-  }
-  return out;
-}
-
 // The step's components that are neither a field of the particle or pair tables nor restart state: what a
 // system computes for later ones in the same step, and the run file's groups.
 const std::vector<std::string_view>& step_components() {
@@ -46,6 +31,7 @@ const std::vector<std::string_view>& step_components() {
       "fluid.volume",        // pore volumes at the step's positions
       "fluid.plate_force",   // the fluid's force on the plate planes
       "fluid.mesh_action",   // what the pore_network system did (Fluid::action)
+      "neighbours.mesh",     // the kept triangulation of an uncoupled lubricated run (rebuilt after a restart)
       "observables",         // the observation row
       "health",              // the guards' verdict
       "run.h5:/particles",   // the run file's groups the output systems write
@@ -64,15 +50,6 @@ bool known_component(std::string_view name) {
     return k;
   }();
   return known.count(name) > 0;
-}
-
-std::vector<Access> particle_field_accesses() {
-  static const std::vector<std::string> names = [] {
-    std::vector<std::string> n;
-    for (const ParticleFieldInfo& f : particle_fields()) n.push_back(std::string("particles.") + f.name);
-    return n;
-  }();
-  return {names.begin(), names.end()};
 }
 
 Schedule Schedule::build(const Settings& s, std::span<const System* const> systems) {
@@ -118,27 +95,27 @@ std::string Trigger::describe() const {
 
 namespace {
 // The system run between two fingerprints of the world; a component it changed must be a declared write.
-void run_checking_writes(const System& sys, Context& c) {
-  const std::map<std::string, uint64_t> before = component_fingerprints(c.world);
-  sys.run(c);
-  for (const auto& [name, h] : component_fingerprints(c.world)) {
+void run_checking_writes(const System& sys, World& w, Step& c) {
+  const std::map<std::string, uint64_t> before = component_fingerprints(w);
+  sys.run(w, c);
+  for (const auto& [name, h] : component_fingerprints(w)) {
     const auto b = before.find(name);
     if (b != before.end() && b->second == h) continue;
-    const bool declared = std::any_of(sys.writes.begin(), sys.writes.end(), [&, n = std::string_view(name)](const Access& a) {
-      return a.component == n && a.applies(c.settings);
-    });
+    const bool declared = std::any_of(
+        sys.writes.begin(), sys.writes.end(),
+        [&, n = std::string_view(name)](const Access& a) { return a.component == n && a.applies(c.settings); });
     if (!declared)
       throw ScheduleError("system '" + std::string(sys.name) + "' changed '" + name + "' at step " +
-                          std::to_string(c.world.step) + " without declaring it as a write");
+                          std::to_string(w.step) + " without declaring it as a write");
   }
 }
 }  // namespace
 
-void Schedule::run_once(Context& c) {
+void Schedule::run_once(World& w, Step& c) {
   using clock = std::chrono::steady_clock;
   // The pass's step and phase, and which cadences act on it: evaluated once, before any system runs.
-  const int64_t n = c.world.step + 1;
-  const uint8_t phase = c.world.phase == Phase::prepare ? in_prepare : in_shear;
+  const int64_t n = w.step + 1;
+  const uint8_t phase = w.phase == Phase::prepare ? in_prepare : in_shear;
   bool acts[cadence_count];
   for (const Cadence* k : {&observe_steps, &snapshot_steps, &pairs_steps}) {
     const int64_t every = k->interval(c.settings);
@@ -152,11 +129,12 @@ void Schedule::run_once(Context& c) {
       for (const Cadence* k : t.on) any = any || acts[k->id];
       if (!any) continue;
     }
+    if (before_system) before_system(*e.system, w);
     const auto t0 = clock::now();
     if (check_writes)
-      run_checking_writes(*e.system, c);
+      run_checking_writes(*e.system, w, c);
     else
-      e.system->run(c);
+      e.system->run(w, c);
     e.seconds += std::chrono::duration<double>(clock::now() - t0).count();
     ++e.calls;
   }

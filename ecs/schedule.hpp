@@ -3,6 +3,7 @@
 // written by an earlier system; running it times every system (the end-of-run breakdown table).
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <span>
 #include <stdexcept>
@@ -13,16 +14,16 @@
 #include "ecs/settings.hpp"
 #include "ecs/run_record.hpp"
 #include "ecs/workspace.hpp"
+#include "ecs/access.hpp"
 #include "ecs/world.hpp"
 
 namespace densus {
 
 class RunFile;
 
-// What a system runs on: the world (the state and the step's components), the settings, the systems' scratch
+// What a system runs with besides its view of the world: the settings, the systems' scratch
 // (ecs/workspace.hpp), the run's record (counts and clocks) and the run file (null outside a run).
-struct Context {
-  World& world;
+struct Step {
   const Settings& settings;
   Workspace& work;
   RunRecord& record;  // what the run counts and times (ecs/run_record.hpp)
@@ -60,26 +61,51 @@ struct Trigger {
   // Empty: every step of those phases. Else the steps where any of these acts ("on the steps another system
   // acts": the film power is wanted where /pairs, the observables or a guard check read it).
   std::vector<const Cadence*> on = {};
-  bool output = false;  // only in a run with a run file (Context::out)
+  bool output = false;  // only in a run with a run file (Step::out)
   std::string describe() const;
 };
 
-// A system: one file in ecs/systems/, registered by one line in ecs/systems/registry.cpp.
-struct System {
+// A system: one file in ecs/systems/, registered by one line in ecs/systems/registry.cpp, made by make_system
+// from its view type (ecs/access.hpp): the body reaches the world only through that view, and the declared
+// reads and writes the schedule checks are read off the same type, so the two cannot differ.
+class System;
+template <class V>
+System make_system(std::string_view name, bool (*enabled)(const Settings&), void (*body)(V, Step&), Trigger when = {});
+
+class System {
+ public:
   std::string_view name;
   std::vector<Access> reads, writes;
-  bool (*enabled)(const Settings&);
-  void (*run)(Context&);
-  Trigger when = {};  // every step of both phases unless it says otherwise
+  bool (*enabled)(const Settings&) = nullptr;
+  Trigger when;  // every step of both phases unless it says otherwise
+  void run(World& w, Step& s) const { invoke_(body_, w, s); }
+
+ private:
+  using Body = void (*)();
+  System() = default;
+  void (*invoke_)(Body, World&, Step&) = nullptr;
+  Body body_ = nullptr;
+  template <class V>
+  friend System make_system(std::string_view, bool (*)(const Settings&), void (*)(V, Step&), Trigger);
 };
+
+// The system `name` whose body runs on a View V (ecs/access.hpp) when `enabled` and its trigger hold.
+template <class V>
+System make_system(std::string_view name, bool (*enabled)(const Settings&), void (*body)(V, Step&), Trigger when) {
+  System s;
+  s.name = name;
+  s.reads = V::template reads<Access>();
+  s.writes = V::template writes<Access>();
+  s.enabled = enabled;
+  s.when = std::move(when);
+  // the body's type is restored before the call (a round trip through another function pointer type)
+  s.body_ = reinterpret_cast<System::Body>(body);
+  s.invoke_ = [](System::Body b, World& w, Step& st) { reinterpret_cast<void (*)(V, Step&)>(b)(V(w), st); };
+  return s;
+}
 
 // Every system, in pipeline order (ecs/systems/registry.cpp).
 std::span<const System* const> registered_systems();
-// "pairs.<name>" for the fields of ecs/components/pair_fields.hpp with flag `which` (every field: null;
-// lub_only ones when lubricated).
-std::vector<Access> pair_field_accesses(bool PairFieldInfo::*which);
-// "particles.<name>" for every field of ecs/components/particle_fields.hpp.
-std::vector<Access> particle_field_accesses();
 // The step's components that are neither table fields nor state (ecs/schedule.cpp), and whether a name is any
 // component at all: Schedule::build refuses a declaration of anything else.
 const std::vector<std::string_view>& step_components();
@@ -104,7 +130,7 @@ class Schedule {
   // The enabled systems in the given order; a ScheduleError names the system and the component when a
   // read is neither state nor written before it.
   static Schedule build(const Settings& s, std::span<const System* const> systems = registered_systems());
-  void run_once(Context& c);
+  void run_once(World& w, Step& s);
   void reset_timers();
   const std::vector<Entry>& systems() const { return systems_; }
   std::vector<std::string> names() const;
@@ -117,6 +143,10 @@ class Schedule {
   // Tests: fingerprint the world's components around every system (ecs/world_fingerprint.hpp) and throw a
   // ScheduleError naming the system and the component when it changed one it did not declare as a write.
   static inline bool check_writes = false;
+  // Tests: called with the world before every system runs (fault injection: a test corrupts one value the way a
+  // sign or lever error in a kernel would and asserts that the production guards stop the run). Empty in every
+  // run of the densus binary.
+  static inline std::function<void(const System&, World&)> before_system;
 
  private:
   std::vector<Entry> systems_;

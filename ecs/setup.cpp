@@ -206,8 +206,8 @@ void begin_shear(const Settings& set, World& w, RunRecord& rec) {
   w.step = 0;
   w.strain = 0;
   for (auto& s : w.walls.spring) std::fill(s.begin(), s.end(), Vec3{});
-  update_pore_network(set, w, rec);                   // the pores, first built now (coupled runs)
-  if (meshed(set)) rebuild_neighbours(set, w, rec);  // and the lubrication edges
+  update_pore_network(set, PoreNetworkView(w), rec);                // the pores, first built now (coupled runs)
+  if (meshed(set)) rebuild_neighbours(set, NeighbourView(w), rec);  // and the lubrication edges
 }
 
 int64_t confine(const Settings& set, World& w, const std::function<void()>& step,

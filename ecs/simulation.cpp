@@ -49,8 +49,8 @@ void Simulation::setup_particles(const std::function<void(const std::string&)>& 
 }
 
 void Simulation::step() {
-  Context c{w_, set_, work_, record_, out_.get()};
-  sched_.run_once(c);
+  Step c{set_, work_, record_, out_.get()};
+  sched_.run_once(w_, c);
 }
 
 int64_t Simulation::confine() {
@@ -230,12 +230,12 @@ void Simulation::run() {
       if (!restart_state_due(std::chrono::duration<double>(now - last_state).count(),
                              std::chrono::duration<double>(now - run_t0).count(), state_cost))
         return;
-      out_->save_state(w_);
+      out_->save_state(StateView(w_));
       last_state = clock::now();
       state_cost = std::chrono::duration<double>(last_state - now).count();
     };
 
-    Context ctx{w_, set_, work_, record_, out_.get()};
+    Step ctx{set_, work_, record_, out_.get()};
     if (w_.phase == Phase::prepare) {
       if (set_.prepare) {
         progress.expect_prepare_steps(
@@ -259,8 +259,8 @@ void Simulation::run() {
       w_.neighbour_builds = 0;
       begin_shear();
       sched_.reset_timers();
-      record_observables(ctx);
-      out_->snapshot(w_);
+      record_observables(ObserveView(w_), ctx);
+      out_->snapshot(SnapshotView(w_));
       out_->flush();
     }
 
@@ -275,7 +275,7 @@ void Simulation::run() {
     threads_measured_ = trial && trial->active();
     while (!done()) {
       if (trial) trial->before_step();
-      sched_.run_once(ctx);  // observation, pair export and snapshots are systems too
+      sched_.run_once(w_, ctx);  // observation, pair export and snapshots are systems too
       if (trial && trial->active()) {
         trial->after_step();
         if (!trial->active()) {
@@ -303,8 +303,8 @@ void Simulation::run() {
     shear_wall = std::chrono::duration<double>(clock::now() - t0).count();
     shear_cpu_ = process_cpu_seconds() - cpu0;
     // An interrupted run records no extra observation row: continued, its series is the uninterrupted one's.
-    if (!interrupted_ && w_.step % set_.observe_interval != 0) record_observables(ctx);
-    if (w_.step % set_.snapshot_interval != 0) out_->snapshot(w_);
+    if (!interrupted_ && w_.step % set_.observe_interval != 0) record_observables(ObserveView(w_), ctx);
+    if (w_.step % set_.snapshot_interval != 0) out_->snapshot(SnapshotView(w_));
     out_->close();  // a write error (full disk) fails the run here, not silently
     shear_steps_ = w_.step - step0;
     write_run_xdmf(progress);
@@ -333,7 +333,7 @@ void Simulation::run() {
     }
     // In the preparation: its state (phase prepare) is what a restart continues; there is no frame yet.
     try {
-      out_->save_state(w_);
+      out_->save_state(StateView(w_));
       out_->close();
     } catch (const std::exception& f) {  // a full disk: said as a failure, with what stopped the run
       const std::string error = interruption() + "; then " + f.what();

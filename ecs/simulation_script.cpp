@@ -20,8 +20,8 @@ void Simulation::prepare_shear() {
   w_.neighbour_builds = 0;
   begin_shear();
   sched_.reset_timers();
-  Context ctx{w_, set_, work_, record_, nullptr};
-  record_observables(ctx);
+  Step ctx{set_, work_, record_, nullptr};
+  record_observables(ObserveView(w_), ctx);
 }
 
 bool Simulation::finished() { return done(); }

@@ -1,6 +1,6 @@
 // Scratch of the systems: buffers a step fills and reads again within the same step (or keeps only to avoid
 // allocating), never state. Held by the run beside the World (ecs/simulation.hpp) and handed to the systems
-// in their Context; a restart neither saves nor needs it (ecs/io/restart_state.hpp lists the state).
+// in their Step (ecs/schedule.hpp); a restart neither saves nor needs it (ecs/io/restart_state.hpp lists the state).
 #pragma once
 #include <vector>
 

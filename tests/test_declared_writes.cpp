@@ -23,15 +23,16 @@ struct CheckWrites {
 
 RunRecord run_checked(const std::string& scene, std::initializer_list<const char*> sets, const std::string& name) {
   Scene s = load_scene_file(std::string(DENSUS_SOURCE_DIR) + "/scenes/" + scene);
-  for (const char* kv : {"particles.count=150", "run.strain=0.05", "run.average_from_strain=0.01",
-                         "run.target_mu_rel_err=0", "run.observe_interval=20", "run.snapshot_interval=50",
-                         "neighbours.skin=0.05"})
+  for (const char* kv :
+       {"particles.count=150", "run.strain=0.05", "run.average_from_strain=0.01", "run.target_mu_rel_err=0",
+        "run.observe_interval=20", "run.snapshot_interval=50", "neighbours.skin=0.05"})
     s.set(kv);
   for (const char* kv : sets) s.set(kv);
   const CheckWrites on;
   RunRecord rec;
   try {
-    const World w = test::run(s, (std::filesystem::temp_directory_path() / ("densus_writes_" + name)).string(), 2, "", &rec);
+    const World w =
+        test::run(s, (std::filesystem::temp_directory_path() / ("densus_writes_" + name)).string(), 2, "", &rec);
     EXPECT_GE(w.neighbour_builds, 3) << scene;  // the checked steps include rebuilds (and their reorders)
     EXPECT_GE(w.step, 100) << scene;
   } catch (const ScheduleError& e) {
@@ -57,16 +58,18 @@ TEST(DeclaredWrites, AnUndeclaredWriteIsCaught) {
   w.p.resize(10);
   Workspace work;
   RunRecord rec;
-  Context c{w, set, work, rec};
-  const System sneaky{"sneaky", {"particles.pos"}, {"particles.force"}, always,
-                      [](Context& k) { k.world.p.vel[3].x += 1; }};  // writes particles.vel, declares force
+  Step c{set, work, rec};
+  // A key finer than its data: "box" and "box.lees_edwards" are the same Box, so a view that may write the box
+  // reaches L_y too; the fingerprints tell the two apart.
+  using Sneaky = View<Reads<>, Writes<key::box>>;
+  const System sneaky = make_system<Sneaky>("sneaky", always, [](Sneaky v, Step&) { v.get<key::box>().Ly += 1; });
   const System* one[] = {&sneaky};
   Schedule sched = Schedule::build(set, one);
   const CheckWrites on;
   try {
-    sched.run_once(c);
+    sched.run_once(w, c);
     FAIL() << "an undeclared write was not caught";
   } catch (const ScheduleError& e) {
-    EXPECT_NE(std::string(e.what()).find("'sneaky' changed 'particles.vel'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("'sneaky' changed 'box.lees_edwards'"), std::string::npos) << e.what();
   }
 }

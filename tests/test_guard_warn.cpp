@@ -15,7 +15,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "ecs/guard_fault.hpp"
+#include "ecs/schedule.hpp"
 #include "ecs/io/scene.hpp"
 #include "ecs/io/snapshot.hpp"
 #include "ecs/simulation.hpp"
@@ -164,10 +164,10 @@ TEST(GuardWarn, PositiveFilmPowerInARunStopsItAndKeepsTheLastSnapshot) {
       "[run]\nsteps = 60\nobserve_interval = 10\nsnapshot_interval = 10\n[output]\nprogress = false\n";
   struct Hook {
     int64_t flipped_i = -1, flipped_j = -1;
-    ~Hook() { guard_fault_hook = nullptr; }
+    ~Hook() { Schedule::before_system = nullptr; }
   } hook;
-  guard_fault_hook = [&hook](World& w) {
-    if (w.phase != Phase::shear || w.step != 20) return;
+  Schedule::before_system = [&hook](const System& sys, World& w) {
+    if (sys.name != "guards" || w.phase != Phase::shear || w.step != 20) return;
     std::size_t best = w.pairs.size();
     for (std::size_t q = 0; q < w.pairs.size(); ++q)  // the most dissipative film
       if (w.pairs.edge[q] && (best == w.pairs.size() || w.pairs.lub_power[q] < w.pairs.lub_power[best])) best = q;

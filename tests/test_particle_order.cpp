@@ -59,7 +59,7 @@ TEST(ParticleOrder, PairStateFollowsItsParticles) {
   World w = w0;
   std::vector<uint32_t> order(w.p.size());  // reversed: every pair's ends are exchanged
   for (std::size_t k = 0; k < order.size(); ++k) order[k] = uint32_t(order.size() - 1 - k);
-  reorder_world(w, order);
+  reorder_world(ReorderView(w), order);
   ASSERT_EQ(w.pairs.size(), w0.pairs.size());
   std::map<std::pair<int64_t, int64_t>, std::size_t> at;  // (id_i, id_j) -> pair of the new table
   for (std::size_t q = 0; q < w.pairs.size(); ++q) {

@@ -119,23 +119,30 @@ namespace {
 // A new restart state (the previous one stays until the rename): twice the raw data, or 1.5 times the size
 // the last state took on disk (HDF5 adds a header per dataset: 284 kB for 300 spheres whose raw state is
 // about 140 kB), plus 64 KiB for HDF5 metadata and summary.json.
-std::size_t restart_bytes(const World& w, std::size_t last_state) {
-  const std::size_t n = w.p.size();
-  std::size_t restart = n * (6 * 24 + 5 * 8 + 6 * 24 + 2 * 8) + w.pairs.size() * 16;  // particles, walls, i, j
-  w.pairs.for_each_field([&](const PairFieldInfo& f, const auto& v) {
+std::size_t restart_bytes(StateView v, std::size_t last_state) {
+  const Pairs& q = v.get<key::pair_table>();
+  const std::size_t n = v.get<key::particle_table>().size();
+  std::size_t restart = n * (6 * 24 + 5 * 8 + 6 * 24 + 2 * 8) + q.size() * 16;  // particles, walls, i, j
+  q.for_each_field([&](const PairFieldInfo& f, const auto& v) {
     if (f.restart) restart += v.size() * std::max<std::size_t>(sizeof(v[0]), 8);  // integers are saved as int64
   });
   return std::max(2 * restart, last_state + last_state / 2) + (64 << 10);
 }
 // A snapshot: the uncompressed frames and a restart state.
-std::size_t snapshot_bytes(const World& w, std::size_t last_state) {
-  return w.p.size() * (4 * 24 + 3 * 8) + 24 + restart_bytes(w, last_state);
+std::size_t snapshot_bytes(StateView v, std::size_t last_state) {
+  return v.get<key::particle_table>().size() * (4 * 24 + 3 * 8) + 24 + restart_bytes(v, last_state);
 }
 }  // namespace
 
-void RunFile::snapshot(const World& w) {
-  h5::ensure_space(path_, snapshot_bytes(w, last_state_bytes_) + pending_bytes());
-  const Particles& p = w.p;
+void RunFile::snapshot(SnapshotView v) {
+  h5::ensure_space(path_, snapshot_bytes(v, last_state_bytes_) + pending_bytes());
+  const Particles& p = v.get<key::particle_table>();
+  const auto w = v.get<key::clock>();
+  const Box& box_now = v.get<key::box>();
+  const auto& plates = v.get<key::plates>();
+  const auto network = v.get<key::fluid::network>();
+  const auto& pressure = v.get<key::fluid::pressure>();
+  const auto& volume = v.get<key::fluid::volume>();
   const hsize_t n = p.size();
   auto grains = h5::group(file_.id(), "/particles/grains");
   auto frame = [&](const std::string& name, std::vector<hsize_t> dims, const void* data, bool integer = false) {
@@ -164,44 +171,50 @@ void RunFile::snapshot(const World& w) {
   frame("body", {n}, body.data(), true);
   {
     auto box = h5::group(file_.id(), "/particles/grains/box");
-    const double edges[3] = {w.box.Lx, w.plates[1].y - w.plates[0].y, w.box.Lz};
+    const double edges[3] = {box_now.Lx, plates[1].y - plates[0].y, box_now.Lz};
     auto it = frames_.find("box/edges");
     if (it == frames_.end()) it = frames_.emplace("box/edges", h5::Series(box.id(), "edges", {3})).first;
     it->second.append(w.step, w.time, edges);
   }
 
   // DEM-PFV: one group per frame (the pore count changes at every network build), /fluid/NNNNNN.
-  if (!w.fluid.pressure.empty()) {
+  if (!pressure.empty()) {
     char name[32];
     std::snprintf(name, sizeof name, "/fluid/%06ld", fluid_frames_++);
     auto g = h5::group(file_.id(), name);
     h5::attr(g.id(), "step", w.step);
     h5::attr(g.id(), "time", w.time);
-    const hsize_t np = w.fluid.pressure.size();
-    h5::write(g.id(), "pressure", {np}, w.fluid.pressure.data());
-    h5::write(g.id(), "volume", {np}, w.fluid.volume.data());
+    const hsize_t np = pressure.size();
+    h5::write(g.id(), "pressure", {np}, pressure.data());
+    h5::write(g.id(), "volume", {np}, volume.data());
     if (by_id.empty()) {
-      write_ints(g.id(), "vertices", w.fluid.pore_vertices);
+      write_ints(g.id(), "vertices", network.pore_vertices);
     } else {  // particle indices as rows of the id-ordered frames
       std::vector<uint32_t> row(by_id.size());
       for (std::size_t k = 0; k < by_id.size(); ++k) row[by_id[k]] = uint32_t(k);
-      std::vector<int32_t> v = w.fluid.pore_vertices;
-      for (int32_t& q : v)
+      std::vector<int32_t> vertices = network.pore_vertices;
+      for (int32_t& q : vertices)
         if (q >= 0) q = int32_t(row[std::size_t(q)]);
-      write_ints(g.id(), "vertices", v);
+      write_ints(g.id(), "vertices", vertices);
     }
   }
 
-  write_state(w);  // its space was part of the check above
+  write_state(v);  // its space was part of the check above
 }
 
-void RunFile::save_state(const World& w) {
-  h5::ensure_space(restart_path_, restart_bytes(w, last_state_bytes_) + pending_bytes());
-  write_state(w);
+void RunFile::save_state(StateView v) {
+  h5::ensure_space(restart_path_, restart_bytes(v, last_state_bytes_) + pending_bytes());
+  write_state(v);
 }
 
-void RunFile::write_state(const World& w) {
-  const Particles& p = w.p;
+void RunFile::write_state(StateView v) {
+  const Particles& p = v.get<key::particle_table>();
+  const auto w = v.get<key::clock>();
+  const Box& box = v.get<key::lees_edwards>();
+  const auto ref = v.get<key::neighbour_reference>();
+  const auto network = v.get<key::fluid::network>();
+  const auto next = v.get<key::fluid::next_network>();
+  const WallContacts& walls = v.get<key::wall_table>();
   const hsize_t n = p.size();
   // The complete state for an exact restart, in restart.h5 (replaced atomically): run.h5 is flushed first,
   // so the state never names a frame or an observation that run.h5 may not hold.
@@ -215,50 +228,51 @@ void RunFile::write_state(const World& w) {
   h5::attr(r.id(), "strain", w.strain);
   h5::attr(r.id(), "dt", w.dt);
   h5::attr(r.id(), "plate_speed", w.plate_speed);
-  h5::attr(r.id(), "neighbour_builds", w.neighbour_builds);
-  h5::attr(r.id(), "Lx", w.box.Lx);
-  h5::attr(r.id(), "Lz", w.box.Lz);
+  h5::attr(r.id(), "neighbour_builds", ref.builds);
+  h5::attr(r.id(), "Lx", box.Lx);
+  h5::attr(r.id(), "Lz", box.Lz);
   std::vector<double> plates;
-  for (const auto& pl : w.plates)
+  for (const auto& pl : v.get<key::plates>())
     for (double v : {pl.y, pl.vel.x, pl.vel.y, pl.vel.z, pl.mass, pl.force.x, pl.force.y, pl.force.z})
       plates.push_back(v);
   h5::write(r.id(), "plates", {2, 8}, plates.data());
-  if (w.box.sheared()) {  // Lees-Edwards: L_y, the image offset and speed, and the box of the last neighbour build
-    const Box& a = w.box;
-    const Box& b = w.ref_box;
+  if (box.sheared()) {  // Lees-Edwards: L_y, the image offset and speed, and the box of the last neighbour build
+    const Box& a = box;
+    const Box& b = ref.box;
     const double le[8] = {a.Ly, a.le_offset, a.le_speed, b.Lx, b.Lz, b.Ly, b.le_offset, b.le_speed};
     h5::write(r.id(), "lees_edwards", {8}, le);
   }
   // the fields of ecs/components/particle_fields.hpp, under their names
   p.for_each_field([&](const ParticleFieldInfo& f, const auto& v) { write_field(r.id(), f.name, v, 1); });
-  write_vec3(r.id(), "ref_pos", w.ref_pos);
-  const Pairs& q = w.pairs;
+  write_vec3(r.id(), "ref_pos", ref.pos);
+  const Pairs& q = v.get<key::pair_table>();
   write_ints(r.id(), "pair_i", q.i);
   write_ints(r.id(), "pair_j", q.j);
-  h5::attr(r.id(), "ref_step", w.ref_step);
-  h5::attr(r.id(), "ref_strain", w.ref_strain);
-  const std::vector<double> energy = w.energy.save();  // the energy budget's sums (ecs/systems/energy.cpp)
+  h5::attr(r.id(), "ref_step", ref.step);
+  h5::attr(r.id(), "ref_strain", ref.strain);
+  const std::vector<double> energy = v.get<key::energy>().save();  // the energy budget's sums (ecs/systems/energy.cpp)
   h5::write(r.id(), "energy", {energy.size()}, energy.data());
-  q.for_each_field([&](const PairFieldInfo& f, const auto& v) {  // the `restart` fields of ecs/components/pair_fields.hpp
-    if (f.restart && (!f.lub_only || q.lubricated)) write_field(r.id(), std::string("pair_") + f.name, v, f.width);
-  });
-  if (!w.fluid.build_pos.empty()) {  // the inputs of the pore network: a restart rebuilds the same one
-    write_vec3(r.id(), "flow_build_pos", w.fluid.build_pos);
-    h5::attr(r.id(), "flow_build_y_bottom", w.fluid.build_y[0]);
-    h5::attr(r.id(), "flow_build_y_top", w.fluid.build_y[1]);
+  q.for_each_field(
+      [&](const PairFieldInfo& f, const auto& v) {  // the `restart` fields of ecs/components/pair_fields.hpp
+        if (f.restart && (!f.lub_only || q.lubricated)) write_field(r.id(), std::string("pair_") + f.name, v, f.width);
+      });
+  if (!network.build_pos.empty()) {  // the inputs of the pore network: a restart rebuilds the same one
+    write_vec3(r.id(), "flow_build_pos", network.build_pos);
+    h5::attr(r.id(), "flow_build_y_bottom", network.build_y[0]);
+    h5::attr(r.id(), "flow_build_y_top", network.build_y[1]);
   }
-  if (w.fluid.next_step >= 0) {  // a lagged build under way: its inputs and the step it is adopted at
-    write_vec3(r.id(), "flow_next_pos", w.fluid.next_pos);
-    h5::attr(r.id(), "flow_next_y_bottom", w.fluid.next_y[0]);
-    h5::attr(r.id(), "flow_next_y_top", w.fluid.next_y[1]);
-    h5::attr(r.id(), "flow_next_step", w.fluid.next_step);
+  if (next.step >= 0) {  // a lagged build under way: its inputs and the step it is adopted at
+    write_vec3(r.id(), "flow_next_pos", next.pos);
+    h5::attr(r.id(), "flow_next_y_bottom", next.y[0]);
+    h5::attr(r.id(), "flow_next_y_top", next.y[1]);
+    h5::attr(r.id(), "flow_next_step", next.step);
   }
   for (int k = 0; k < 2; ++k) {
     const std::string s = std::to_string(k);
-    write_vec3(r.id(), "wall_spring" + s, w.walls.spring[k]);
-    write_vec3(r.id(), "wall_force" + s, w.walls.force[k]);
-    write_vec3(r.id(), "wall_torque" + s, w.walls.torque[k]);
-    h5::write(r.id(), "wall_gap" + s, {n}, w.walls.gap[k].data());
+    write_vec3(r.id(), "wall_spring" + s, walls.spring[k]);
+    write_vec3(r.id(), "wall_force" + s, walls.force[k]);
+    write_vec3(r.id(), "wall_torque" + s, walls.torque[k]);
+    h5::write(r.id(), "wall_gap" + s, {n}, walls.gap[k].data());
   }
   r.reset();
   state.commit();
@@ -301,9 +315,12 @@ void write_rows(hid_t g, const std::string& name, const std::vector<T>& v) {
 
 }  // namespace
 
-void RunFile::pairs_frame(const World& w) {
-  const Pairs& q = w.pairs;
-  const PairRows& rows = w.pair_rows;
+void RunFile::pairs_frame(PairsFrameView v) {
+  const Pairs& q = v.get<key::pair_table>();
+  const PairRows& rows = v.get<key::pairs::rows>();
+  const auto w = v.get<key::clock>();
+  const Box& box = v.get<key::box>();
+  const auto& plates = v.get<key::plates>();
   const std::size_t np = rows.pair.size(), m = rows.size();
   h5::ensure_space(path_, m * std::size_t(pair_fields().size() + 11) * 24 + (64 << 10));
   char name[32];
@@ -314,7 +331,7 @@ void RunFile::pairs_frame(const World& w) {
   h5::attr(g.id(), "step", w.step);
   h5::attr(g.id(), "time", w.time);
   h5::attr(g.id(), "strain", w.strain);
-  h5::attr(g.id(), "box_edges", std::vector<double>{w.box.Lx, w.plates[1].y - w.plates[0].y, w.box.Lz});
+  h5::attr(g.id(), "box_edges", std::vector<double>{box.Lx, plates[1].y - plates[0].y, box.Lz});
   h5::attr(g.id(), "force_time", rows.force_time);
   h5::attr(g.id(), "plate_y", std::vector<double>{rows.plate_y[0], rows.plate_y[1]});
   // The fields declared `exported` in ecs/components/pair_fields.hpp: the table's values on the sphere-sphere

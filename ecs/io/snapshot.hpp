@@ -10,12 +10,29 @@
 #include <vector>
 
 #include "ecs/io/h5.hpp"
+#include "ecs/access.hpp"
+#include "ecs/settings.hpp"
 #include "ecs/world.hpp"
 
 namespace densus {
 
 struct Observables;
 struct World;
+
+// What the restart state reads: every state component (ecs/io/restart_state.hpp).
+using StateView =
+    View<Reads<key::particle_table, key::box, key::lees_edwards, key::plates, key::clock, key::neighbour_reference,
+               key::pair_table, key::wall_table, key::energy, key::fluid::network, key::fluid::next_network>,
+         Writes<key::run_restart>>;
+// A snapshot: the particle and fluid frames, and the restart state.
+using SnapshotView =
+    View<Reads<key::particle_table, key::box, key::lees_edwards, key::plates, key::clock, key::neighbour_reference,
+               key::pair_table, key::wall_table, key::energy, key::fluid::network, key::fluid::next_network,
+               If<coupled, key::fluid::pressure>, If<coupled, key::fluid::volume>>,
+         Writes<key::run_particles, key::run_restart>>;
+// A /pairs frame: the rows pair_rows took, the exported fields of the table, and the end of the step's box.
+using PairsFrameView =
+    View<Reads<key::pairs::rows, key::pair_table, key::box, key::plates, key::clock>, Writes<key::run_pairs>>;
 
 class RunFile {
  public:
@@ -25,12 +42,12 @@ class RunFile {
   // touched: a run killed at any point leaves run.h5 as consistent as its last flush.
   void observe(const std::string& name, int64_t step, double time, double value);
   // Particle frames, the fluid frame /fluid/NNNNNN (coupled runs) and /restart (written at the next flush too).
-  void snapshot(const World& w);
+  void snapshot(SnapshotView v);
   // The /restart state alone (restart.h5; run.h5 flushed first): between snapshots, so that a killed run
   // loses little (ecs/simulation.cpp), and at an interruption during the preparation (no frame then).
-  void save_state(const World& w);
+  void save_state(StateView v);
   // Per-pair microstructure of the interacting pairs (contact or active lubrication) as /pairs/NNNNNN.
-  void pairs_frame(const World& w);
+  void pairs_frame(PairsFrameView v);
   // A continued run: /history with the restart point (attributes restart_step, restart_strain, restart_time,
   // physics_changed, run_changed, previous_run: the earlier leg's run.h5 relative to this file, and
   // previous_run_absolute) and /history/previous, an external link to that run.h5's root: its frames, pairs and
@@ -53,7 +70,7 @@ class RunFile {
     double value;
   };
   std::vector<Pending> pending_;
-  void write_state(const World& w);
+  void write_state(StateView v);
   std::size_t pending_bytes() const;
   std::size_t last_state_bytes_ = 0;  // restart.h5 on disk after the last state (the space check's measure)
   long pair_frames_ = 0, fluid_frames_ = 0;

@@ -30,26 +30,27 @@
 
 namespace densus {
 namespace {
+namespace P = key::particles;
+namespace Q = key::pairs;
 
-// Sum over the pairs of the lubrication power at the given velocities.
-double film_power(Context& c, std::span<const Vec3> vel, std::span<const Vec3> omega) {
-  const Pairs& q = c.world.pairs;
+// Sum over the pairs of the lubrication power at the given velocities (any view declaring the film terms).
+template <class V>
+double film_power(V v, Step& c, std::span<const Vec3> vel, std::span<const Vec3> omega) {
+  const auto list = v.template get<Q::list>();
   auto& s = c.work.pair_power;
-  if (s.size() != q.size()) s.resize(q.size());
-  lubrication_power(q.i, q.j, vel, omega, q.f_lub_normal, q.f_lub_shear, q.t_lub_i, q.t_lub_j, s);
+  if (s.size() != list.size()) s.resize(list.size());
+  lubrication_power(list.i, list.j, vel, omega, v.template get<Q::f_lub_normal>(), v.template get<Q::f_lub_shear>(),
+                    v.template get<Q::t_lub_i>(), v.template get<Q::t_lub_j>(), s);
   return ordered_sum(s);
 }
 
-Vec3 plate_force_from_spheres(const Context& c, int b) {
-  const World& w = c.world;
-  return c.settings.fluid_coupling ? w.plates[b].force - w.fluid.plate_force[b] : w.plates[b].force;
-}
-
-double elastic_energy(const Context& c) {
-  const World& w = c.world;
-  const ContactParams& par = c.settings.contact;
-  return pair_elastic_energy(par, w.pairs.i, w.pairs.j, w.p.radius, w.pairs.gap, w.pairs.spring, w.pairs.contact) +
-         wall_elastic_energy(par, w.p.radius, w.p.body, w.walls);
+template <class V>
+double elastic_energy(V v, const Settings& s) {
+  const auto list = v.template get<Q::list>();
+  const auto& radius = v.template get<P::radius>();
+  return pair_elastic_energy(s.contact, list.i, list.j, radius, v.template get<Q::gap>(), v.template get<Q::spring>(),
+                             v.template get<Q::contact>()) +
+         wall_elastic_energy(s.contact, radius, v.template get<P::body>(), v.template get<key::wall_table>());
 }
 
 // The budget is kept in the plate cell only (see the top of this file), when the scene asks for it
@@ -61,13 +62,15 @@ bool lubricated_plate_cell(const Settings& s) { return s.energy_budget && s.lubr
 
 // The budget's columns of an observation row (ecs/observe.cpp); before the second shear step the sums are
 // zero, E_0 is not set and the residual is 0.
-void record_energy(Context& c) {
+void record_energy(EnergyRowView v, Step& c) {
   if (!plate_cell(c.settings)) return;
-  World& w = c.world;
-  const EnergyBudget& e = w.energy;
+  const EnergyBudget& e = v.get<key::energy>();
+  const auto clock = v.get<key::clock>();
   const bool on = e.stage == 2;
-  const double kin = on ? e.kinetic_mean : kinetic_energy(w.p.vel, w.p.omega, w.p.mass, w.p.inertia, w.p.body);
-  const double el = elastic_energy(c);
+  const double kin =
+      on ? e.kinetic_mean
+         : kinetic_energy(v.get<P::vel>(), v.get<P::omega>(), v.get<P::mass>(), v.get<P::inertia>(), v.get<P::body>());
+  const double el = elastic_energy(v, c.settings);
   const std::pair<const char*, double> row[] = {
       {"energy_kinetic", kin},
       {"energy_elastic", el},
@@ -76,86 +79,71 @@ void record_energy(Context& c) {
       {"dissipation_lub", e.dissipation_lub},
       {"energy_residual", on ? e.work_plates - e.dissipation_slip - e.dissipation_lub - (kin + el - e.energy0) : 0.0},
   };
-  for (const auto& [n, v] : row) {
-    w.obs.values[n].push_back(v);
-    if (c.out) c.out->observe(n, w.step, w.time, v);
+  Observables& obs = v.get<key::observables>();
+  for (const auto& [n, x] : row) {
+    obs.values[n].push_back(x);
+    if (c.out) c.out->observe(n, clock.step, clock.time, x);
   }
 }
 
 }  // namespace densus
 
 namespace densus::systems {
+namespace {
+
+using EnergyPreView =
+    View<Reads<P::vel, P::omega, Q::list, Q::f_lub_normal, Q::f_lub_shear, Q::t_lub_i, Q::t_lub_j, key::clock>,
+         Writes<key::energy>>;
 
 // Before the integrator: the films' power at the velocities of the half step before the force instant.
-extern const System energy_pre{
-    "energy_pre",
-    {"particles.vel", "particles.omega", "pairs.list", "pairs.f_lub_normal", "pairs.f_lub_shear", "pairs.t_lub_i",
-     "pairs.t_lub_j", "clock"},
-    {"energy"},
-    lubricated_plate_cell,
-    [](Context& c) {
-      World& w = c.world;
-      w.energy.lub_power_pre = film_power(c, w.p.vel, w.p.omega);
-    },
-    {in_shear},
-};
+void run_pre(EnergyPreView v, Step& c) {
+  v.get<key::energy>().lub_power_pre = film_power(v, c, v.get<P::vel>(), v.get<P::omega>());
+}
 
-extern const System energy{
-    "energy",
-    {"particles.vel",
-     "particles.omega",
-     "particles.mass",
-     "particles.inertia",
-     "particles.body",
-     "particles.radius",
-     "pairs.list",
-     "pairs.gap",
-     "pairs.spring",
-     "pairs.contact",
-     "pairs.slip_work",
-     "walls.spring",
-     "walls.gap",
-     "walls.slip",
-     "plates",
-     "clock",
-     "energy",
-     {"pairs.f_lub_normal", lubricated},
-     {"pairs.f_lub_shear", lubricated},
-     {"pairs.t_lub_i", lubricated},
-     {"pairs.t_lub_j", lubricated},
-     {"fluid.plate_force", coupled}},
-    {"energy"},
-    plate_cell,
-    [](Context& c) {
-      World& w = c.world;
-      const Settings& s = c.settings;
-      EnergyBudget& e = w.energy;
-      const Particles& p = w.p;
-      const double K = kinetic_energy(p.vel, p.omega, p.mass, p.inertia, p.body);
-      const Vec3 F[2] = {plate_force_from_spheres(c, 0), plate_force_from_spheres(c, 1)};
-      double film = 0;  // this step's film power at (v- + v+)/2 (the power is linear in the velocities)
-      if (s.lubrication) film = 0.5 * (e.lub_power_pre + film_power(c, p.vel, p.omega));
-      const double kin = 0.5 * (e.kinetic_prev + K);
-      if (e.stage == 1) {
-        e.work_plates = e.dissipation_slip = e.dissipation_lub = 0;
-        e.energy0 = kin + elastic_energy(c);
-      } else if (e.stage == 2) {
-        for (int b = 0; b < 2; ++b)
-          e.work_plates -= dot(e.plate_force_prev[b] + F[b], e.plate_vel_prev[b]) * (0.5 * w.dt);
-        e.dissipation_slip +=
-            ordered_sum(w.pairs.slip_work) + ordered_sum(w.walls.slip[0]) + ordered_sum(w.walls.slip[1]);
-        e.dissipation_lub -= 0.5 * (e.lub_power_prev + film) * w.dt;
-      }
-      e.kinetic_mean = kin;
-      e.stage = std::min(e.stage + 1, 2);
-      e.kinetic_prev = K;
-      e.lub_power_prev = film;
-      for (int b = 0; b < 2; ++b) {
-        e.plate_vel_prev[b] = w.plates[b].vel;
-        e.plate_force_prev[b] = F[b];
-      }
-    },
-    {in_shear},
-};
+using EnergyView =
+    View<Reads<P::vel, P::omega, P::mass, P::inertia, P::body, P::radius, Q::list, Q::gap, Q::spring, Q::contact,
+               Q::slip_work, key::wall_table, key::plates, key::clock, key::energy, If<lubricated, Q::f_lub_normal>,
+               If<lubricated, Q::f_lub_shear>, If<lubricated, Q::t_lub_i>, If<lubricated, Q::t_lub_j>,
+               If<coupled, key::fluid::plate_force>>,
+         Writes<key::energy>>;
+
+void run(EnergyView v, Step& c) {
+  const Settings& s = c.settings;
+  EnergyBudget& e = v.get<key::energy>();
+  const auto& plates = v.get<key::plates>();
+  const auto clock = v.get<key::clock>();
+  const auto& vel = v.get<P::vel>();
+  const auto& omega = v.get<P::omega>();
+  const double K = kinetic_energy(vel, omega, v.get<P::mass>(), v.get<P::inertia>(), v.get<P::body>());
+  // the plates' force from the spheres alone (the pore pressure on the plate planes is not in the books)
+  Vec3 F[2];
+  for (int b = 0; b < 2; ++b)
+    F[b] = s.fluid_coupling ? plates[b].force - v.get<key::fluid::plate_force>()[b] : plates[b].force;
+  double film = 0;  // this step's film power at (v- + v+)/2 (the power is linear in the velocities)
+  if (s.lubrication) film = 0.5 * (e.lub_power_pre + film_power(v, c, vel, omega));
+  const double kin = 0.5 * (e.kinetic_prev + K);
+  if (e.stage == 1) {
+    e.work_plates = e.dissipation_slip = e.dissipation_lub = 0;
+    e.energy0 = kin + elastic_energy(v, s);
+  } else if (e.stage == 2) {
+    const WallContacts& walls = v.get<key::wall_table>();
+    for (int b = 0; b < 2; ++b)
+      e.work_plates -= dot(e.plate_force_prev[b] + F[b], e.plate_vel_prev[b]) * (0.5 * clock.dt);
+    e.dissipation_slip += ordered_sum(v.get<Q::slip_work>()) + ordered_sum(walls.slip[0]) + ordered_sum(walls.slip[1]);
+    e.dissipation_lub -= 0.5 * (e.lub_power_prev + film) * clock.dt;
+  }
+  e.kinetic_mean = kin;
+  e.stage = std::min(e.stage + 1, 2);
+  e.kinetic_prev = K;
+  e.lub_power_prev = film;
+  for (int b = 0; b < 2; ++b) {
+    e.plate_vel_prev[b] = plates[b].vel;
+    e.plate_force_prev[b] = F[b];
+  }
+}
+}  // namespace
+
+extern const System energy_pre = make_system<EnergyPreView>("energy_pre", lubricated_plate_cell, run_pre, {in_shear});
+extern const System energy = make_system<EnergyView>("energy", plate_cell, run, {in_shear});
 
 }  // namespace densus::systems

@@ -7,35 +7,38 @@
 #include "kernels/integrate.hpp"
 
 namespace densus::systems {
+namespace {
+namespace P = key::particles;
 
-extern const System integrate{
-    "integrate",
-    {"particles.force", "particles.torque", "particles.mass", "particles.inertia", "particles.body", "particles.pos",
-     "particles.vel", "particles.omega", "box", "plates", "clock"},
-    {"particles.pos", "particles.vel", "particles.omega", "plates", "clock"},
-    always,
-    [](Context& c) {
-      World& w = c.world;
-      IntegrateParams ip;
-      ip.dt = w.dt;
-      ip.damping = w.phase == Phase::prepare ? c.settings.prepare_damping : c.settings.contact_damping;
-      ip.plate_vel[0] = w.plates[0].vel;
-      ip.plate_vel[1] = w.plates[1].vel;
-      const long bad = densus::integrate(w.box, ip, w.p.pos, w.p.vel, w.p.omega, w.p.force, w.p.torque, w.p.mass,
-                                         w.p.inertia, w.p.body);
-      if (bad >= 0) {
-        std::ostringstream e;
-        const Vec3 f = w.p.force[bad];
-        e << (w.phase == Phase::prepare ? "preparation" : "shear") << " step " << w.step << " (t = " << w.time
-          << " s): particle " << w.p.id[bad] << " has a non-finite state (force " << f.x << ", " << f.y << ", " << f.z
-          << " N); the time step " << w.dt << " s may be too large for the enabled physics";
-        throw RunError(e.str());
-      }
-      for (auto& pl : w.plates) pl.y += pl.vel.y * w.dt;
-      w.time += w.dt;
-      if (w.phase == Phase::shear) w.strain += w.plate_speed / (w.plates[1].y - w.plates[0].y) * w.dt;
-      ++w.step;
-    },
-};
+using IntegrateView = View<Reads<P::force, P::torque, P::mass, P::inertia, P::body, P::id, key::box>,
+                           Writes<P::pos, P::vel, P::omega, key::plates, key::clock>>;
+
+void run(IntegrateView v, Step& c) {
+  auto clock = v.get<key::clock>();
+  auto& plates = v.get<key::plates>();
+  IntegrateParams ip;
+  ip.dt = clock.dt;
+  ip.damping = clock.phase == Phase::prepare ? c.settings.prepare_damping : c.settings.contact_damping;
+  ip.plate_vel[0] = plates[0].vel;
+  ip.plate_vel[1] = plates[1].vel;
+  const long bad =
+      densus::integrate(v.get<key::box>(), ip, v.get<P::pos>(), v.get<P::vel>(), v.get<P::omega>(), v.get<P::force>(),
+                        v.get<P::torque>(), v.get<P::mass>(), v.get<P::inertia>(), v.get<P::body>());
+  if (bad >= 0) {
+    std::ostringstream e;
+    const Vec3 f = v.get<P::force>()[bad];
+    e << (clock.phase == Phase::prepare ? "preparation" : "shear") << " step " << clock.step << " (t = " << clock.time
+      << " s): particle " << v.get<P::id>()[bad] << " has a non-finite state (force " << f.x << ", " << f.y << ", "
+      << f.z << " N); the time step " << clock.dt << " s may be too large for the enabled physics";
+    throw RunError(e.str());
+  }
+  for (auto& pl : plates) pl.y += pl.vel.y * clock.dt;
+  clock.time += clock.dt;
+  if (clock.phase == Phase::shear) clock.strain += clock.plate_speed / (plates[1].y - plates[0].y) * clock.dt;
+  ++clock.step;
+}
+}  // namespace
+
+extern const System integrate = make_system<IntegrateView>("integrate", always, run);
 
 }  // namespace densus::systems

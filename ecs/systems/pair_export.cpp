@@ -5,20 +5,21 @@
 #include "ecs/schedule.hpp"
 
 namespace densus::systems {
+namespace {
+// the rows, written out, are cleared
+using PairExportView =
+    View<Reads<key::pair_table, key::box, key::plates, key::clock>, Writes<key::pairs::rows, key::run_pairs>>;
 
-extern const System pair_export{
-    "pair_export",
-    {"pairs.rows", "box", "plates", "clock"},
-    {"run.h5:/pairs", "pairs.rows"},  // the rows, written out, are cleared
-    [](const Settings& s) { return s.pairs_interval > 0; },
-    [](Context& c) {
-      World& w = c.world;
-      if (!w.pair_rows.ready) return;  // rows taken at this step's force instant (pair_rows)
-      c.out->pairs_frame(w);
-      w.pair_rows.ready = false;
-      c.out->flush();
-    },
-    {in_shear, {&pairs_steps}, true},
-};
+void run(PairExportView v, Step& c) {
+  PairRows& rows = v.get<key::pairs::rows>();
+  if (!rows.ready) return;  // rows taken at this step's force instant (pair_rows)
+  c.out->pairs_frame(v);
+  rows.ready = false;
+  c.out->flush();
+}
+}  // namespace
+
+extern const System pair_export = make_system<PairExportView>(
+    "pair_export", [](const Settings& s) { return s.pairs_interval > 0; }, run, {in_shear, {&pairs_steps}, true});
 
 }  // namespace densus::systems

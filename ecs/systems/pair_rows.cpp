@@ -10,9 +10,31 @@ namespace densus::systems {
 
 namespace {
 
+namespace P = key::particles;
+namespace Q = key::pairs;
+
+// The exported pair fields (pair_fields.hpp `exported`) and what the rows' velocities and torques need.
+using PairRowsView = View<
+    Reads<Q::list, Q::branch, Q::image_vx, Q::gap, Q::contact, Q::f_contact, Q::t_contact_i, Q::t_contact_j,
+          If<lubricated, Q::lub_coef>, If<lubricated, Q::f_lub_normal>, If<lubricated, Q::f_lub_shear>,
+          If<lubricated, Q::t_lub_i>, If<lubricated, Q::t_lub_j>, P::id, P::pos, P::vel, P::omega, P::radius, P::body,
+          P::force, P::torque, key::walls::force, key::walls::torque, key::walls::gap, key::plates, key::clock>,
+    Writes<Q::rows>>;
+
 // Every interacting pair of the table: in contact, with an active film, or carrying any force (so
 // that the rows sum to the observables, which sum over the whole table).
-bool interacting(const Pairs& q, std::size_t k) {
+// The table's fields the rows read.
+struct Table {
+  PairListRef<const World> list;
+  const std::vector<Vec3>&branch, &f_contact, &t_contact_i, &t_contact_j, &f_lub_normal, &f_lub_shear, &t_lub_i,
+      &t_lub_j;
+  const std::vector<double>&gap, &image_vx, &lub_coef;
+  const std::vector<uint8_t>& contact;
+  bool lubricated;
+  std::size_t size() const { return list.size(); }
+};
+
+bool interacting(const Table& q, std::size_t k) {
   if (q.contact[k] || q.f_contact[k] != Vec3{}) return true;
   if (!q.lubricated) return false;
   return q.lub_coef[4 * k] != 0 || q.lub_coef[4 * k + 1] != 0 || q.f_lub_normal[k] != Vec3{} ||
@@ -31,16 +53,27 @@ void pair_velocity(const Vec3& l, double h, double a_i, double a_j, const Vec3& 
 
 // lub_vel, lub_omega: the velocities the lubrication forces used (the implicit solve's theta point), or
 // the particles' own (explicit scheme, dry).
-void take_rows(const World& w, PairRows& r, std::span<const Vec3> lub_vel, std::span<const Vec3> lub_omega) {
-  const Pairs& q = w.pairs;
-  const Particles& p = w.p;
+void take_rows(PairRowsView v, const Table& q, PairRows& r, std::span<const Vec3> lub_vel,
+               std::span<const Vec3> lub_omega) {
+  struct {
+    const std::vector<Vec3>&pos, &vel, &omega, &force, &torque;
+    const std::vector<double>& radius;
+    const std::vector<int64_t>& id;
+    const std::vector<uint8_t>& body;
+    std::size_t size() const { return pos.size(); }
+  } p{v.get<P::pos>(),    v.get<P::vel>(),    v.get<P::omega>(), v.get<P::force>(),
+      v.get<P::torque>(), v.get<P::radius>(), v.get<P::id>(),    v.get<P::body>()};
+  const auto& plates = v.get<key::plates>();
+  const auto& wall_force = v.get<key::walls::force>();
+  const auto& wall_torque = v.get<key::walls::torque>();
+  const auto& wall_gap = v.get<key::walls::gap>();
   r.clear();
-  r.force_time = w.time;
-  r.plate_y[0] = w.plates[0].y;
-  r.plate_y[1] = w.plates[1].y;
+  r.force_time = v.get<key::clock>().time;
+  r.plate_y[0] = plates[0].y;
+  r.plate_y[1] = plates[1].y;
   for (std::size_t k = 0; k < q.size(); ++k) {
     if (!interacting(q, k)) continue;
-    const uint32_t a = q.i[k], b = q.j[k];
+    const uint32_t a = q.list.i[k], b = q.list.j[k];
     const Vec3 l = q.branch[k];
     const double h = q.gap[k];
     const Vec3 jump{q.image_vx[k], 0, 0};  // Lees-Edwards image velocity jump (0 with plates)
@@ -67,22 +100,22 @@ void take_rows(const World& w, PairRows& r, std::span<const Vec3> lub_vel, std::
   auto plate_row = [&](std::size_t k, int side, const Vec3& f, const Vec3& f_ln, const Vec3& f_ls, const Vec3& torque) {
     const Vec3 n = side == 0 ? Vec3{0, -1, 0} : Vec3{0, 1, 0};  // from the sphere to the plate
     auto slip = [&](const Vec3& u, const Vec3& s) {
-      const Vec3 v = w.plates[side].vel - u - cross(s, n) * (p.radius[k] + w.walls.gap[side][k]);
-      return v - n * dot(v, n);
+      const Vec3 d = plates[side].vel - u - cross(s, n) * (p.radius[k] + wall_gap[side][k]);
+      return d - n * dot(d, n);
     };
     r.id_i.push_back(p.id[k]);
     r.id_j.push_back(side == 0 ? bottom_plate_id : top_plate_id);
     r.body.push_back(p.body[k]);
     r.position_i.push_back(p.pos[k]);
     r.normal.push_back(n);
-    r.v_n.push_back(dot(w.plates[side].vel - p.vel[k], n));
+    r.v_n.push_back(dot(plates[side].vel - p.vel[k], n));
     r.v_t.push_back(slip(p.vel[k], p.omega[k]));
-    r.v_n_lub.push_back(dot(w.plates[side].vel - lub_vel[k], n));
+    r.v_n_lub.push_back(dot(plates[side].vel - lub_vel[k], n));
     r.v_t_lub.push_back(slip(lub_vel[k], lub_omega[k]));
     r.torque_i.push_back(torque);
     r.torque_j.push_back({});
-    r.plate_branch.push_back({0, w.plates[side].y - p.pos[k].y, 0});
-    r.plate_gap.push_back(w.walls.gap[side][k]);
+    r.plate_branch.push_back({0, plates[side].y - p.pos[k].y, 0});
+    r.plate_gap.push_back(wall_gap[side][k]);
     r.plate_f_contact.push_back(f);
     r.plate_f_lub_normal.push_back(f_ln);
     r.plate_f_lub_shear.push_back(f_ls);
@@ -90,14 +123,13 @@ void take_rows(const World& w, PairRows& r, std::span<const Vec3> lub_vel, std::
   // The lubrication load on each glued sphere (kernels/stress.hpp, as the observables split it).
   std::vector<Vec3> ln, ls;
   if (q.lubricated) {
-    ln = glued_pair_load(q.i, q.j, p.body, q.f_lub_normal);
-    ls = glued_pair_load(q.i, q.j, p.body, q.f_lub_shear);
+    ln = glued_pair_load(q.list.i, q.list.j, p.body, q.f_lub_normal);
+    ls = glued_pair_load(q.list.i, q.list.j, p.body, q.f_lub_shear);
   }
   for (std::size_t k = 0; k < p.size(); ++k) {
     if (p.body[k] == uint8_t(Body::free)) {
       for (int side = 0; side < 2; ++side)
-        if (w.walls.force[side][k] != Vec3{})
-          plate_row(k, side, w.walls.force[side][k], {}, {}, w.walls.torque[side][k]);
+        if (wall_force[side][k] != Vec3{}) plate_row(k, side, wall_force[side][k], {}, {}, wall_torque[side][k]);
     } else {
       // The plate holds a glued sphere against everything else on it: the holding force -F_k, split by
       // what it holds. The share against the lubrication forces of its partners (-L_k) is lubrication,
@@ -109,49 +141,25 @@ void take_rows(const World& w, PairRows& r, std::span<const Vec3> lub_vel, std::
   r.ready = true;
 }
 
-std::vector<Access> pair_rows_reads() {
-  std::vector<Access> r = pair_field_accesses(&PairFieldInfo::exported);
-  for (Access a : std::initializer_list<Access>{"pairs.list",
-                                                "pairs.branch",
-                                                "pairs.image_vx",
-                                                "pairs.gap",
-                                                "pairs.contact",
-                                                "pairs.t_contact_i",
-                                                "pairs.t_contact_j",
-                                                "particles.id",
-                                                "particles.pos",
-                                                "particles.vel",
-                                                "particles.omega",
-                                                "particles.radius",
-                                                "particles.body",
-                                                "particles.force",
-                                                "particles.torque",
-                                                "walls.force",
-                                                "walls.torque",
-                                                "walls.gap",
-                                                "plates",
-                                                "clock",
-                                                {"pairs.lub_coef", lubricated},
-                                                {"pairs.t_lub_i", lubricated},
-                                                {"pairs.t_lub_j", lubricated}})
-    r.push_back(a);
-  return r;
+void run(PairRowsView v, Step& c) {
+  const auto& vel = v.get<P::vel>();
+  const bool lub = c.settings.lubrication;
+  const Table q{v.get<Q::list>(),        v.get<Q::branch>(),
+                v.get<Q::f_contact>(),   v.get<Q::t_contact_i>(),
+                v.get<Q::t_contact_j>(), v.get<Q::f_lub_normal>(),
+                v.get<Q::f_lub_shear>(), v.get<Q::t_lub_i>(),
+                v.get<Q::t_lub_j>(),     v.get<Q::gap>(),
+                v.get<Q::image_vx>(),    v.get<Q::lub_coef>(),
+                v.get<Q::contact>(),     lub};
+  const bool mid = lub && c.settings.lub.implicit && c.work.lub.z_v.size() == vel.size();
+  take_rows(v, q, v.get<Q::rows>(), mid ? std::span<const Vec3>(c.work.lub.z_v) : std::span<const Vec3>(vel),
+            mid ? std::span<const Vec3>(c.work.lub.z_w) : std::span<const Vec3>(v.get<P::omega>()));
 }
 
 }  // namespace
 
-extern const System pair_rows{
-    "pair_rows",
-    pair_rows_reads(),
-    {"pairs.rows"},
-    [](const Settings& s) { return s.pairs_interval > 0; },
-    [](Context& c) {
-      World& w = c.world;
-      const bool mid = c.settings.lubrication && c.settings.lub.implicit && c.work.lub.z_v.size() == w.p.size();
-      take_rows(w, w.pair_rows, mid ? std::span<const Vec3>(c.work.lub.z_v) : std::span<const Vec3>(w.p.vel),
-                mid ? std::span<const Vec3>(c.work.lub.z_w) : std::span<const Vec3>(w.p.omega));
-    },
-    {in_shear, {&pairs_steps}, true},  // the steps that end with a /pairs frame (pair_export)
-};
+extern const System pair_rows = make_system<PairRowsView>(
+    "pair_rows", [](const Settings& s) { return s.pairs_interval > 0; }, run,
+    {in_shear, {&pairs_steps}, true});  // the steps that end with a /pairs frame (pair_export)
 
 }  // namespace densus::systems

@@ -5,25 +5,31 @@
 #include "kernels/plates.hpp"
 
 namespace densus::systems {
+namespace {
+namespace P = key::particles;
 
-extern const System plates{
-    "plates",
-    {"particles.force", "particles.body", "walls.force", "box", "clock", "plates", {"fluid.plate_force", coupled}},
-    {"plates"},
-    [](const Settings& s) { return !s.lees_edwards; },  // the Lees-Edwards cell has none (lees_edwards.cpp)
-    [](Context& c) {
-      World& w = c.world;
-      const Settings& s = c.settings;
-      plate_forces(w.p.force, w.p.body, w.walls, w.plates);
-      if (s.fluid_coupling && w.phase == Phase::shear)  // the pore pressure on the plate planes
-        for (int b = 0; b < 2; ++b) w.plates[b].force += w.fluid.plate_force[b];
-      const double S = w.box.Lx * w.box.Lz;
-      if (w.phase == Phase::prepare)
-        servo_velocity_controlled(w.plates[1], s.normal_stress * S, s.prepare_plate_speed);
-      else if (s.servo)
-        servo_force_controlled(w.plates[1], s.normal_stress * S, w.dt);
-      if (s.hold_rate && w.phase == Phase::shear) w.plate_speed = hold_shear_rate(w.plates, s.shear_rate, w.dt);
-    },
-};
+using PlatesView =
+    View<Reads<P::force, P::body, key::wall_table, key::box, key::clock, If<coupled, key::fluid::plate_force>>,
+         Writes<key::plates, key::clock>>;
+
+void run(PlatesView v, Step& c) {
+  const Settings& s = c.settings;
+  auto& plates = v.get<key::plates>();
+  auto clock = v.get<key::clock>();
+  plate_forces(v.get<P::force>(), v.get<P::body>(), v.get<key::wall_table>(), plates);
+  if (s.fluid_coupling && clock.phase == Phase::shear)  // the pore pressure on the plate planes
+    for (int b = 0; b < 2; ++b) plates[b].force += v.get<key::fluid::plate_force>()[b];
+  const double S = v.get<key::box>().Lx * v.get<key::box>().Lz;
+  if (clock.phase == Phase::prepare)
+    servo_velocity_controlled(plates[1], s.normal_stress * S, s.prepare_plate_speed);
+  else if (s.servo)
+    servo_force_controlled(plates[1], s.normal_stress * S, clock.dt);
+  if (s.hold_rate && clock.phase == Phase::shear) clock.plate_speed = hold_shear_rate(plates, s.shear_rate, clock.dt);
+}
+}  // namespace
+
+// the Lees-Edwards cell has none (lees_edwards.cpp)
+extern const System plates = make_system<PlatesView>(
+    "plates", [](const Settings& s) { return !s.lees_edwards; }, run);
 
 }  // namespace densus::systems

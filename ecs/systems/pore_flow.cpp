@@ -24,43 +24,46 @@ double since(std::chrono::steady_clock::time_point t0) {
 // observation steps otherwise.
 constexpr double kBalanceLimit = 1e-6;
 
-void check_solve(const World& w, const PoreFlow& flow) {
+void check_solve(int64_t step, const PoreFlow& flow) {
   const PoreFlow::Balance b = flow.balance();
   if (b.pore <= kBalanceLimit && b.total <= kBalanceLimit) return;  // NaN fails both and stops
   const SolverReport& s = flow.report().solver;
-  throw RunError("shear step " + std::to_string(w.step) + ": the pore pressures do not balance the volume rates (" +
+  throw RunError("shear step " + std::to_string(step) + ": the pore pressures do not balance the volume rates (" +
                  "worst pore " + std::to_string(b.pore) + ", whole network " + std::to_string(b.total) +
-                 " of the rates, limit " + std::to_string(kBalanceLimit) + ") on the network's factor (" +
-                 s.method + (s.relative_shift > 0 ? ", relative shift " + std::to_string(s.relative_shift) : "") +
+                 " of the rates, limit " + std::to_string(kBalanceLimit) + ") on the network's factor (" + s.method +
+                 (s.relative_shift > 0 ? ", relative shift " + std::to_string(s.relative_shift) : "") +
                  "): the pressure matrix is singular or nearly so (a part of the network without an imposed "
                  "pressure, or closed throats); raise fluid.conductance_floor or check fluid.top / fluid.bottom");
 }
+namespace P = key::particles;
+// The solve writes the network's pressures (the network itself is rebuilt only by pore_network).
+using PoreFlowView = View<Reads<P::pos, P::vel, key::plates, key::clock, key::fluid::network>,
+                          Writes<key::fluid::network, P::f_fluid, P::force, key::fluid::plate_force,
+                                 key::fluid::pressure, key::fluid::volume>>;
+
+void run(PoreFlowView v, Step& c) {
+  const auto& flow = v.get<key::fluid::network>().flow;
+  const auto& plates = v.get<key::plates>();
+  const auto& pos = v.get<P::pos>();
+  const int64_t step = v.get<key::clock>().step;
+  auto t0 = std::chrono::steady_clock::now();
+  const Vec3 plate_vel[2] = {plates[0].vel, plates[1].vel};
+  flow->solve(pos, v.get<P::vel>(), plates[0].y, plates[1].y, plate_vel);
+  if (flow->report().solver.failed_row >= 0 || step % c.settings.observe_interval == 0) check_solve(step, *flow);
+  v.get<key::fluid::pressure>().assign(flow->pressure().begin(), flow->pressure().end());
+  v.get<key::fluid::volume>().assign(flow->volume().begin(), flow->volume().end());
+  c.record.flow.seconds_solve += since(t0);
+  t0 = std::chrono::steady_clock::now();
+  auto& fluid_force = v.get<P::f_fluid>();
+  auto& force = v.get<P::force>();
+  fluid_force.resize(pos.size());
+  flow->forces(fluid_force, v.get<key::fluid::plate_force>());
+  for (std::size_t k = 0; k < pos.size(); ++k) force[k] += fluid_force[k];
+  c.record.flow.seconds_forces += since(t0);
+}
 }  // namespace
 
-extern const System pore_flow{
-    "pore_flow",
-    {"particles.pos", "particles.vel", "particles.radius", "particles.force", "plates", "box", "clock",
-     "fluid.network"},
-    {"particles.f_fluid", "particles.force", "fluid.plate_force", "fluid.pressure", "fluid.volume"},
-    coupled,
-    [](Context& c) {
-      World& w = c.world;
-      Fluid& f = w.fluid;
-      auto t0 = std::chrono::steady_clock::now();
-      const Vec3 plate_vel[2] = {w.plates[0].vel, w.plates[1].vel};
-      f.flow->solve(w.p.pos, w.p.vel, w.plates[0].y, w.plates[1].y, plate_vel);
-      if (f.flow->report().solver.failed_row >= 0 || w.step % c.settings.observe_interval == 0)
-        check_solve(w, *f.flow);
-      f.pressure.assign(f.flow->pressure().begin(), f.flow->pressure().end());
-      f.volume.assign(f.flow->volume().begin(), f.flow->volume().end());
-      c.record.flow.seconds_solve += since(t0);
-      t0 = std::chrono::steady_clock::now();
-      f.force.resize(w.p.size());
-      f.flow->forces(f.force, f.plate_force);
-      for (std::size_t k = 0; k < w.p.size(); ++k) w.p.force[k] += f.force[k];
-      c.record.flow.seconds_forces += since(t0);
-    },
-    {in_shear},  // the confinement is dry
-};
+extern const System pore_flow =
+    make_system<PoreFlowView>("pore_flow", coupled, run, {in_shear});  // the confinement is dry
 
 }  // namespace densus::systems

@@ -6,16 +6,11 @@
 #include "ecs/schedule.hpp"
 
 namespace densus::systems {
+namespace {
+void run(PoreNetworkView v, Step& c) { update_pore_network(c.settings, v, c.record); }
+}  // namespace
 
-extern const System pore_network{
-    "pore_network",
-    {"particles.pos", "particles.radius", "particles.mass", "particles.body", "box", "plates", "clock",
-     "fluid.network"},
-    // a build also resets the per-pore pressures and volumes and the fluid forces to its size
-    {"fluid.network", "fluid.next_network", "fluid.mesh_action", "fluid.pressure", "fluid.volume", "particles.f_fluid"},
-    coupled,
-    [](Context& c) { update_pore_network(c.settings, c.world, c.record); },
-    {in_shear},  // the confinement is dry
-};
+extern const System pore_network =
+    make_system<PoreNetworkView>("pore_network", coupled, run, {in_shear});  // the confinement is dry
 
 }  // namespace densus::systems

@@ -3,19 +3,13 @@
 #include "ecs/schedule.hpp"
 
 namespace densus::systems {
+namespace {
+void run(SnapshotView v, Step& c) {
+  c.out->snapshot(v);
+  c.out->flush();
+}
+}  // namespace
 
-extern const System snapshot{
-    "snapshot",
-    {"particles.pos", "particles.vel", "particles.omega", "particles.force", "particles.torque", "particles.radius",
-     "particles.id", "particles.body", "box", "plates", "clock", "walls.spring", "walls.force", "walls.torque",
-     "walls.gap", "pairs.list", "observables"},
-    {"run.h5:/particles", "run.h5:/restart"},
-    always,
-    [](Context& c) {
-      c.out->snapshot(c.world);
-      c.out->flush();
-    },
-    {in_shear, {&snapshot_steps}, true},
-};
+extern const System snapshot = make_system<SnapshotView>("snapshot", always, run, {in_shear, {&snapshot_steps}, true});
 
 }  // namespace densus::systems
