@@ -1,7 +1,7 @@
 // Typed access to the world's components. A component is a key type (namespace densus::key): its name
 // ("particles.pos", "fluid.network", ...) and where it lives in World. The particle and pair keys are made from
-// the fields' own tables (ecs/components/particle_fields.hpp, pair_fields.hpp); the others are listed below,
-// one per component the schedule knows (ecs/schedule.cpp known_component).
+// the fields' own tables (ecs/components/particle_fields.hpp, pair_fields.hpp); the others are listed below, and
+// key::all lists every key: the component names the schedule accepts are these (component_names()).
 //
 // A system sees the world only through a View<Reads<...>, Writes<...>> (ecs/schedule.hpp make_system): its
 // declaration is that type, the schedule reads the component names off it, and `v.get<K>()` does not compile
@@ -212,7 +212,28 @@ struct wall_table : Group<walls::spring, walls::force, walls::torque, walls::gap
     return w.walls;
   }
 };
+// Every key: the names the schedule accepts (ecs/schedule.cpp known_component) and the world's fingerprints
+// cover (tests/test_declared_writes.cpp).
+template <class... K>
+struct KeyList {};
+#define DENSUS_PX(field, T, public_name, doc) particles::field,
+#define DENSUS_QX(field, T, width, keep, exported, restart, lub_only, doc) pairs::field,
+using all = KeyList<DENSUS_PARTICLE_FIELDS(DENSUS_PX) DENSUS_PAIR_FIELDS(DENSUS_QX) particles::lub_rate,
+                    particles::f_fluid, pairs::list, pairs::index, pairs::rows, walls::spring, walls::force,
+                    walls::torque, walls::gap, walls::slip, fluid::plate_force, fluid::pressure, fluid::volume,
+                    fluid::mesh_action, fluid::network, fluid::next_network, box, lees_edwards, plates, clock,
+                    neighbour_reference, mesh, energy, observables, health, run_particles, run_restart, run_pairs>;
+#undef DENSUS_PX
+#undef DENSUS_QX
 }  // namespace key
+
+// The names of every key, in the order of key::all.
+inline const std::vector<std::string_view>& component_names() {
+  static const std::vector<std::string_view> names = []<class... K>(key::KeyList<K...>*) {
+    return std::vector<std::string_view>{K::name...};
+  }(static_cast<key::all*>(nullptr));
+  return names;
+}
 
 // A declaration: a key, or If<when, key> for an access only when the scene enables a term (the schedule's
 // ordering check skips it otherwise; the code may reach the key either way).

@@ -19,37 +19,9 @@ const std::vector<std::string>& state_components() {
   return names;
 }
 
-// The step's components that are neither a field of the particle or pair tables nor restart state: what a
-// system computes for later ones in the same step, and the run file's groups.
-const std::vector<std::string_view>& step_components() {
-  static const std::vector<std::string_view> names = {
-      "particles.lub_rate",  // World::lub_D: each particle's largest viscous rate (the implicit step's scale)
-      "particles.f_fluid",   // Fluid::force: the DEM-PFV force on each particle
-      "walls.slip",          // the sphere-plate contacts' slip work of the step
-      "pairs.rows",          // /pairs rows of the step (ecs/components/pair_rows.hpp)
-      "fluid.pressure",      // pore pressures of the step's solve
-      "fluid.volume",        // pore volumes at the step's positions
-      "fluid.plate_force",   // the fluid's force on the plate planes
-      "fluid.mesh_action",   // what the pore_network system did (Fluid::action)
-      "neighbours.mesh",     // the kept triangulation of an uncoupled lubricated run (rebuilt after a restart)
-      "observables",         // the observation row
-      "health",              // the guards' verdict
-      "run.h5:/particles",   // the run file's groups the output systems write
-      "run.h5:/restart",
-      "run.h5:/pairs",
-  };
-  return names;
-}
-
 bool known_component(std::string_view name) {
-  static const std::set<std::string, std::less<>> known = [] {
-    std::set<std::string, std::less<>> k(state_components().begin(), state_components().end());
-    for (const ParticleFieldInfo& f : particle_fields()) k.insert(std::string("particles.") + f.name);
-    for (const PairFieldInfo& f : pair_fields()) k.insert(std::string("pairs.") + f.name);
-    k.insert(step_components().begin(), step_components().end());
-    return k;
-  }();
-  return known.count(name) > 0;
+  const auto& names = component_names();
+  return std::find(names.begin(), names.end(), name) != names.end();
 }
 
 Schedule Schedule::build(const Settings& s, std::span<const System* const> systems) {
@@ -59,8 +31,7 @@ Schedule Schedule::build(const Settings& s, std::span<const System* const> syste
       for (const Access& a : *list)
         if (!known_component(a.component))
           throw ScheduleError("system '" + std::string(sys->name) + "' declares '" + std::string(a.component) +
-                              "', which is no component: not a field of the particle or pair table, not restart "
-                              "state, not one of the step's components (ecs/schedule.cpp step_components)");
+                              "', which is no component: not the name of a key of ecs/access.hpp (key::all)");
   std::set<std::string, std::less<>> known(state_components().begin(), state_components().end());
   for (const System* sys : systems) {
     if (!sys->enabled(s)) continue;

@@ -106,9 +106,8 @@ System make_system(std::string_view name, bool (*enabled)(const Settings&), void
 
 // Every system, in pipeline order (ecs/systems/registry.cpp).
 std::span<const System* const> registered_systems();
-// The step's components that are neither table fields nor state (ecs/schedule.cpp), and whether a name is any
-// component at all: Schedule::build refuses a declaration of anything else.
-const std::vector<std::string_view>& step_components();
+// Whether a name is a component: the name of a key of ecs/access.hpp (key::all). Schedule::build refuses a
+// declaration of anything else.
 bool known_component(std::string_view name);
 // Components that hold state from one step to the next (the restart table, ecs/io/restart_state.hpp): a read of
 // them needs no earlier writer.

@@ -6,11 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <set>
 #include <string>
 
 #include "ecs/io/scene.hpp"
 #include "ecs/schedule.hpp"
 #include "ecs/simulation.hpp"
+#include "ecs/world_fingerprint.hpp"
 #include "run_helpers.hpp"
 
 using namespace densus;
@@ -50,6 +52,16 @@ TEST(DeclaredWrites, CoupledSceneWithALaggedNetwork) {
   EXPECT_GE(rec.flow.builds, 3);  // the first network and lagged ones started and adopted
 }
 TEST(DeclaredWrites, LeesEdwards) { run_checked("shear_lub.toml", {"shear.boundary=\"lees_edwards\""}, "le"); }
+
+// The fingerprints cover every key of ecs/access.hpp but the run file's groups (no World member), and no other
+// name: a new component gets its key and its fingerprint, or this fails.
+TEST(DeclaredWrites, EveryKeyIsFingerprinted) {
+  std::set<std::string> keys, prints;
+  for (std::string_view n : component_names())
+    if (!n.starts_with("run.h5:")) keys.emplace(n);
+  for (const auto& [n, h] : component_fingerprints(World{})) prints.insert(n);
+  EXPECT_EQ(keys, prints);
+}
 
 TEST(DeclaredWrites, AnUndeclaredWriteIsCaught) {
   const Scene s = load_scene_text("[particles]\ncount = 10\n", "s.toml");

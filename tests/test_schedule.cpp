@@ -75,6 +75,7 @@ TEST(Schedule, ReadOfAnUnwrittenComponentIsRefused) {
 TEST(Schedule, EveryDeclaredNameIsAComponent) {
   EXPECT_FALSE(known_component("particles.position"));
   EXPECT_FALSE(known_component("fluid.pressures"));
+  for (const std::string& c : state_components()) EXPECT_TRUE(known_component(c)) << c << ": restart state with no key";
   for (const System* sys : registered_systems())
     for (const auto* list : {&sys->reads, &sys->writes})
       for (const Access& a : *list) EXPECT_TRUE(known_component(a.component)) << sys->name << ": " << a.component;
