@@ -94,7 +94,7 @@ namespace particles {
 #define DENSUS_X(field, T, public_name, doc) DENSUS_KEY(field, "particles." #field, w.p.field)
 DENSUS_PARTICLE_FIELDS(DENSUS_X)
 #undef DENSUS_X
-DENSUS_KEY(lub_rate, "particles.lub_rate", w.lub_D)      // each particle's largest viscous rate (lubrication)
+DENSUS_KEY(lub_rate, "particles.lub_rate", w.lub_rate)      // each particle's largest viscous rate (lubrication)
 DENSUS_KEY(f_fluid, "particles.f_fluid", w.fluid.force)  // the DEM-PFV force on each particle
 }  // namespace particles
 

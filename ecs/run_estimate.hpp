@@ -88,7 +88,7 @@ inline double particle_bytes(const Settings& s) {
        element<decltype(WallContacts::slip)>();
   b += element<decltype(World::ref_pos)>() + element<decltype(PairIndex::offsets)>();
   if (s.lubrication) {
-    b += element<decltype(World::lub_D)>();
+    b += element<decltype(World::lub_rate)>();
     if (s.lub.implicit)  // the solve's twelve Vec3 vectors, its 12 block-inverse doubles and the counts
       b += 12 * element<decltype(LubSolverWork::x_v)>() + 12 * element<decltype(LubSolverWork::block_inv)>() +
            element<decltype(LubSolverWork::vis_count)>();

@@ -91,7 +91,7 @@ struct World {
   Box ref_box;                // the box at the last neighbour build (Lees-Edwards: Ly and the offset)
   int64_t ref_step = 0;       // step of the last neighbour build
   double ref_strain = 0;      // strain at the last neighbour build
-  std::vector<double> lub_D;  // per particle: largest viscous rate (lubrication)
+  std::vector<double> lub_rate;  // per particle: largest viscous rate (lubrication)
   Phase phase = Phase::prepare;
   int64_t step = 0;  // steps in the current phase
   int64_t prepare_steps = 0;

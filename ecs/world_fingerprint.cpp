@@ -74,7 +74,7 @@ std::map<std::string, uint64_t> component_fingerprints(const World& w) {
   put("clock", Hash().add(w.phase).add(w.step).add(w.prepare_steps).add(w.time).add(w.strain).add(w.dt).add(w.plate_speed));
   put("neighbours.reference", Hash().add(w.ref_pos).add(w.ref_box).add(w.ref_step).add(w.ref_strain).add(w.neighbour_builds));
   put("neighbours.mesh", Hash().add(w.mesh.get()));
-  put("particles.lub_rate", Hash().add(w.lub_D));
+  put("particles.lub_rate", Hash().add(w.lub_rate));
   const Fluid& f = w.fluid;
   put("particles.f_fluid", Hash().add(f.force));
   put("fluid.plate_force", Hash().add(f.plate_force));

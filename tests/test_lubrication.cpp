@@ -319,7 +319,7 @@ TEST_P(StiffCase, StableAtTheDryTimeStep) {
   // relaxation time nu_n/k_n ~ 0.25 s against 0.9 s simulated), so part of the energy still oscillates.
   EXPECT_LT(ke(), 0.05 * e0) << "the motion should be damped";
   double dtd = 0;
-  for (double d : w.lub_D) dtd = std::max(dtd, d * w.dt);
+  for (double d : w.lub_rate) dtd = std::max(dtd, d * w.dt);
   EXPECT_GT(dtd, 2.0) << "the case must be beyond the explicit stability limit to test anything";
 }
 
