@@ -110,6 +110,7 @@ add_library(densus_flow STATIC
   flow/pressure_solver.cpp
   flow/factor_solve.cpp
   flow/network_checks.cpp
+  flow/order_carry.cpp
   flow/pore_flow.cpp
 )
 target_include_directories(densus_flow PRIVATE ${CHOLMOD_INCLUDE_DIR})
@@ -240,6 +241,7 @@ if(DENSUS_TESTS)
     tests/test_rate_control.cpp
     tests/test_lees_edwards.cpp
     tests/test_particle_order.cpp
+    tests/test_order_carry.cpp
     tests/test_step_alloc.cpp
     tests/test_large_run.cpp
     tests/test_factor_solve.cpp

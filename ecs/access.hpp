@@ -53,6 +53,8 @@ struct NetworkRef {  // "fluid.network": the current pore network and its build'
   like<Wd, double[2]>& build_y;
   like<Wd, std::vector<int32_t>>& pore_vertices;
   like<Wd, double>& max_dt_D;
+  like<Wd, std::vector<int32_t>>& build_order;
+  like<Wd, double>& build_order_fill;
 };
 template <class Wd>
 struct NextNetworkRef {  // "fluid.next_network": a lagged build under way
@@ -140,10 +142,12 @@ struct network {
   template <class Wd>
   static auto of(Wd& w) {
     if constexpr (std::is_const_v<Wd>)
-      return NetworkRef<Wd>{w.fluid.flow.get(), w.fluid.build_pos, w.fluid.build_y, w.fluid.pore_vertices,
-                            w.fluid.max_dt_D};
+      return NetworkRef<Wd>{w.fluid.flow.get(),    w.fluid.build_pos,   w.fluid.build_y,
+                            w.fluid.pore_vertices, w.fluid.max_dt_D,   w.fluid.build_order,
+                            w.fluid.build_order_fill};
     else
-      return NetworkRef<Wd>{w.fluid.flow, w.fluid.build_pos, w.fluid.build_y, w.fluid.pore_vertices, w.fluid.max_dt_D};
+      return NetworkRef<Wd>{w.fluid.flow,          w.fluid.build_pos, w.fluid.build_y,       w.fluid.pore_vertices,
+                            w.fluid.max_dt_D,      w.fluid.build_order, w.fluid.build_order_fill};
   }
 };
 struct next_network {

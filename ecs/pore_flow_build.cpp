@@ -111,6 +111,9 @@ void use_build(const Settings& set, Net v, RunRecord& rec) {
       std::fprintf(stderr, "densus: warning: %s %s\n", where.c_str(), factorisation_fallback(s).c_str());
   }
   update_pore_vertices(v);
+  const BuildOrder order = f.flow->build_order();  // saved in the restart: the same factor after one
+  f.build_order = order.given;
+  f.build_order_fill = order.fill;
   // Stop with the cause rather than an overlap or a runaway later (flow/network_checks.hpp).
   const DragStiffness d =
       drag_stiffness(f.flow->network(), f.pore_vertices, v.get<P::mass>(), v.get<P::body>(), clock.dt);
@@ -162,7 +165,7 @@ namespace {
 // The network from the current positions and plates, or from given build inputs (a restart rebuilds the
 // network it saved).
 void rebuild_pore_flow(const Settings& set, Net v, RunRecord& rec, const std::vector<Vec3>* build_pos = nullptr,
-                       const double* build_y = nullptr) {
+                       const double* build_y = nullptr, const BuildOrder* order = nullptr) {
   // The network follows the particles from the build positions (flow/pore_network.hpp vertex_positions).
   const auto f = v.get<key::fluid::network>();
   const auto& plates = v.get<key::plates>();
@@ -177,7 +180,7 @@ void rebuild_pore_flow(const Settings& set, Net v, RunRecord& rec, const std::ve
     f.build_y[1] = plates[1].y;
   }
   const IdInputs in = id_inputs(v, f.build_pos);
-  f.flow->rebuild(v.get<key::box>(), in.pos, in.radius, f.build_y[0], f.build_y[1], flow_params(set));
+  f.flow->rebuild(v.get<key::box>(), in.pos, in.radius, f.build_y[0], f.build_y[1], flow_params(set), order);
   to_current_order(v);
   use_build(set, v, rec);
 }
@@ -216,10 +219,12 @@ void restore_pore_flow(const Settings& set, Net v, RunRecord& rec) {
   const auto next = v.get<key::fluid::next_network>();
   const std::size_t n = v.get<P::pos>().size();
   if (f.flow || !set.fluid_coupling || v.get<key::clock>().phase != Phase::shear) return;
-  if (f.build_pos.size() == n)
-    rebuild_pore_flow(set, v, rec, &f.build_pos, f.build_y);
-  else
+  if (f.build_pos.size() == n) {
+    const BuildOrder order{f.build_order, f.build_order_fill};
+    rebuild_pore_flow(set, v, rec, &f.build_pos, f.build_y, &order);
+  } else {
     rebuild_pore_flow(set, v, rec);
+  }
   if (next.step >= 0 && next.pos.size() == n) start(set, v);
 }
 

@@ -82,7 +82,8 @@ std::map<std::string, uint64_t> component_fingerprints(const World& w) {
   put("fluid.volume", Hash().add(f.volume));
   put("fluid.mesh_action", Hash().add(f.action));
   put("fluid.network", Hash().add(f.flow.get()).add(f.flow ? f.flow->report().solver.factor_nonzeros : 0.0)
-                           .add(f.build_pos).add(f.build_y).add(f.pore_vertices).add(f.max_dt_D));
+                           .add(f.build_pos).add(f.build_y).add(f.pore_vertices).add(f.max_dt_D)
+                           .add(f.build_order).add(f.build_order_fill));
   put("fluid.next_network", Hash().add(f.next_pos).add(f.next_y).add(f.next_step));
   const EnergyBudget& e = w.energy;
   put("energy", Hash().add(e.stage).add(e.kinetic_prev).add(e.plate_vel_prev).add(e.plate_force_prev)

@@ -22,6 +22,7 @@ struct FlowParams {
   // centres together).
   double clamp_lo = 1e-4, clamp_hi = 1e4, min_length = 1e-3;
   bool viscous_drag = true;  // false: the pressure (buoyancy-like) part of the fluid force only
+  bool carry_order = true;   // the pressure matrix's elimination order carried across builds (flow/order_carry.hpp)
   bool operator==(const FlowParams&) const = default;
 };
 

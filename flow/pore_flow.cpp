@@ -22,6 +22,10 @@ struct PoreFlow::Build {
   FluidForceCache cache;
   FlowBuildReport report;
   PressureSystem system;
+  PoreOrder hint;            // the last network's order, set before the build (empty: METIS orders)
+  BuildOrder used;           // the order this build factorised with
+  bool restored = false;     // `used.given` was set by a restart, not carried
+  PoreOrder order;           // this build's keys, factor order and reference fill, the next build's hint
   std::vector<int32_t> unknown;  // pore -> unknown (-1: imposed pressure)
   std::vector<double> p_fixed;   // imposed pressures (Dirichlet pores)
   std::vector<double> b_static;  // right-hand side from imposed pressures and the gradient
@@ -101,7 +105,43 @@ void build(PoreFlow::Build& b) {
     if (ua >= 0 && ub >= 0) row.push_back(std::max(ua, ub)), col.push_back(std::min(ua, ub)), val.push_back(-K);
   }
   t0 = std::chrono::steady_clock::now();
-  b.report.solver = b.solver.factorize(std::size_t(nu), row, col, val);
+  // Each unknown's pore by its four vertices (the inputs are in particle-id order: stable keys).
+  b.order.key.assign(std::size_t(nu), {});
+  for (std::size_t r = 0; r < np; ++r)
+    if (b.unknown[r] >= 0) {
+      PoreKey& k = b.order.key[std::size_t(b.unknown[r])];
+      for (std::size_t i = 0; i < 4; ++i) k[i] = m.vertex_particle[std::size_t(net.vertex[r][i])];
+      std::sort(k.begin(), k.end());
+    }
+  // The order: a restart's; or carried from the last network when METIS ordered that one (a carried order
+  // carried again grows the fill build after build: 1.16, 1.68, 1.99, 2.33 times METIS's at N = 1000), and
+  // METIS's again when the carried one's fill exceeds METIS's by more than kRefill (one build after METIS it
+  // is 1.15-1.45 times); else METIS's.
+  constexpr double kRefill = 0.5;
+  if (!b.restored) {
+    b.used = BuildOrder{};
+    if (params.carry_order && b.hint.metis && b.hint.fill > 0 && !b.hint.order.empty()) {
+      b.used.given = carried_order(b.hint, b.order.key, row, col);
+      b.used.fill = b.hint.fill;
+    }
+  }
+  b.report.solver = b.solver.factorize(std::size_t(nu), row, col, val, b.used.given);
+  b.report.order_carried = !b.used.given.empty() && b.report.solver.ordering == CHOLMOD_GIVEN_ORDER;
+  if (!b.restored && b.report.order_carried && b.report.solver.factor_nonzeros > (1 + kRefill) * b.used.fill * nu) {
+    b.used = BuildOrder{};
+    b.report.solver = b.solver.factorize(std::size_t(nu), row, col, val);
+    b.report.order_carried = false;
+    b.report.order_refreshed = true;
+  }
+  if (!b.report.order_carried) {
+    b.used.given.clear();
+    b.used.fill = nu > 0 ? b.report.solver.factor_nonzeros / nu : 0;
+  }
+  b.order.order = b.solver.order();
+  b.order.parent = elimination_tree(b.order.order, row, col);
+  b.order.fill = b.used.fill;
+  b.order.metis = !b.report.order_carried;
+  b.restored = false;
   b.report.seconds_factorisation = since(t0);
   // The pores' edges between two spheres, each once (about 6 000 against 36 000 pore slots at N = 1000).
   b.sphere_edges.clear();
@@ -169,7 +209,7 @@ void PoreFlow::adopt(std::unique_ptr<Build> b) {
 }
 
 void PoreFlow::rebuild(const Box& box, std::span<const Vec3> pos, std::span<const double> radius, double y_bottom,
-                       double y_top, const FlowParams& params) {
+                       double y_top, const FlowParams& params, const BuildOrder* restored) {
   if (pending_.valid()) {
     spare_ = pending_.get();
     thread_cap = 0;
@@ -178,9 +218,14 @@ void PoreFlow::rebuild(const Box& box, std::span<const Vec3> pos, std::span<cons
   pending_in_.reset();
   std::unique_ptr<Build> b = spare_ ? std::move(spare_) : std::make_unique<Build>();
   b->in = inputs(box, pos, radius, y_bottom, y_top, params);
+  b->hint = cur_ ? cur_->order : PoreOrder{};
+  b->restored = restored != nullptr;
+  if (restored) b->used = *restored;
   build(*b);
   adopt(std::move(b));
 }
+
+BuildOrder PoreFlow::build_order() const { return cur_ ? cur_->used : BuildOrder{}; }
 
 void PoreFlow::start_rebuild(const Box& box, std::span<const Vec3> pos, std::span<const double> radius,
                              double y_bottom, double y_top, const FlowParams& params, bool background) {
@@ -188,6 +233,8 @@ void PoreFlow::start_rebuild(const Box& box, std::span<const Vec3> pos, std::spa
   std::unique_ptr<Build> b = spare_ ? std::move(spare_) : std::make_unique<Build>();
   b->in = inputs(box, pos, radius, y_bottom, y_top, params);
   pending_in_ = std::make_unique<FlowInputs>(b->in);
+  b->hint = cur_ ? cur_->order : PoreOrder{};  // a copy: the thread reads nothing of the current network
+  b->restored = false;
   if (!background) {
     build(*b);
     ready_ = std::move(b);

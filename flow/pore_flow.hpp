@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "flow/fluid_forces.hpp"
+#include "flow/order_carry.hpp"
 #include "flow/pore_network.hpp"
 #include "flow/pressure_solver.hpp"
 #include "flow/triangulation.hpp"
@@ -44,6 +45,15 @@ struct FlowBuildReport {
   NetworkStats network;
   SolverReport solver;
   double seconds_triangulation = 0, seconds_network = 0, seconds_factorisation = 0;
+  bool order_carried = false;    // the factor used the order carried from the last build (flow/order_carry.hpp)
+  bool order_refreshed = false;  // a carried order had grown the fill too much: METIS ordered again
+};
+
+// The elimination order a network build used, what a restart saves to factorise it the same way: the order
+// given to CHOLMOD (empty: METIS's) and the fill of the last METIS order it was carried from.
+struct BuildOrder {
+  std::vector<int32_t> given;
+  double fill = 0;
 };
 
 // The inputs of one network build: what a restart saves to rebuild the same network bit for bit.
@@ -62,9 +72,12 @@ class PoreFlow {
   PoreFlow(PoreFlow&&) noexcept;
   PoreFlow& operator=(PoreFlow&&) noexcept;
 
-  // Builds the network of these inputs and uses it from now on (a pending build is waited for and dropped).
+  // Builds the network of these inputs and uses it from now on (a pending build is waited for and dropped);
+  // `restored`: the order the build factorises with (a restart's; by default carried from the current network).
   void rebuild(const Box& box, std::span<const Vec3> pos, std::span<const double> radius, double y_bottom, double y_top,
-               const FlowParams& params);
+               const FlowParams& params, const BuildOrder* restored = nullptr);
+  // The order the current network's factor was made with (saved in a restart).
+  BuildOrder build_order() const;
   // Starts building the network of these inputs (copied) on a thread of its own when `background`, else at
   // once; the current network stays in use until adopt_rebuild(). One pending build at a time.
   void start_rebuild(const Box& box, std::span<const Vec3> pos, std::span<const double> radius, double y_bottom,

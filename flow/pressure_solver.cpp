@@ -23,6 +23,25 @@ class Cholmod : public Eigen::CholmodDecomposition<SpMat, Eigen::Lower> {
     return L->Perm ? int64_t(static_cast<const int*>(L->Perm)[L->minor]) : int64_t(L->minor);
   }
   const cholmod_factor* factor() const { return m_cholmodFactor; }
+  // analyzePattern and factorize with a given elimination order (CHOLMOD_GIVEN; postordered by CHOLMOD).
+  void compute_given(const SpMat& A, std::span<const int32_t> order) {
+    if (m_cholmodFactor) {
+      cholmod_free_factor(&m_cholmodFactor, &cholmod());
+      m_cholmodFactor = nullptr;
+    }
+    cholmod_sparse As = Eigen::viewAsCholmod(A.selfadjointView<Eigen::Lower>());
+    std::vector<int> perm(order.begin(), order.end());
+    m_cholmodFactor = cholmod_analyze_p(&As, perm.data(), nullptr, 0, &cholmod());
+    m_isInitialized = true;
+    m_info = Eigen::Success;
+    m_analysisIsOk = true;
+    m_factorizationIsOk = false;
+    if (!m_cholmodFactor) {
+      m_info = Eigen::NumericalIssue;
+      return;
+    }
+    factorize(A);
+  }
   const char* kind() const {
     if (!m_cholmodFactor) return "none";
     return m_cholmodFactor->is_super ? "supernodal LLt"
@@ -74,7 +93,7 @@ PressureSolver::PressureSolver(PressureSolver&&) noexcept = default;
 PressureSolver& PressureSolver::operator=(PressureSolver&&) noexcept = default;
 
 SolverReport PressureSolver::factorize(std::size_t n, std::span<const int32_t> row, std::span<const int32_t> col,
-                                       std::span<const double> value) {
+                                       std::span<const double> value, std::span<const int32_t> order) {
   SolverReport rep;
   single_threaded_blas();
   impl_ = std::make_unique<Impl>();  // a fresh CHOLMOD state per triangulation
@@ -105,7 +124,8 @@ SolverReport PressureSolver::factorize(std::size_t n, std::span<const int32_t> r
   // A supernodal factor is solved by the sweeps of flow/factor_solve.hpp on the run's threads. A CHOLMOD
   // built without METIS gets its default orderings (AMD first).
   bool metis = true;
-  auto attempt = [&](Eigen::CholmodMode mode, double relative_shift, const char* name) {
+  auto attempt = [&](Eigen::CholmodMode mode, double relative_shift, const char* name,
+                     std::span<const int32_t> given = {}) {
     const double shift = relative_shift * dmax;
     ++rep.attempts;
     f.setMode(mode);
@@ -116,12 +136,15 @@ SolverReport PressureSolver::factorize(std::size_t n, std::span<const int32_t> r
     }
     c.final_ll = mode != Eigen::CholmodLDLt;  // a simplicial factor is computed in this form
     c.supernodal_switch = 250;
-    c.nmethods = metis ? 1 : 0;
-    c.method[0].ordering = CHOLMOD_METIS;
+    c.nmethods = metis || !given.empty() ? 1 : 0;
+    c.method[0].ordering = given.empty() ? CHOLMOD_METIS : CHOLMOD_GIVEN;
     c.postorder = 1;
     f.setShift(shift);
-    f.compute(A);
-    if (metis && c.status == CHOLMOD_NOT_INSTALLED) {
+    if (given.empty())
+      f.compute(A);
+    else
+      f.compute_given(A, given);
+    if (given.empty() && metis && c.status == CHOLMOD_NOT_INSTALLED) {
       metis = false;
       c.nmethods = 0;
       f.compute(A);
@@ -140,7 +163,8 @@ SolverReport PressureSolver::factorize(std::size_t n, std::span<const int32_t> r
     if (rep.failed_row < 0) rep.failed_row = f.minor();
     return false;
   };
-  if (!attempt(Eigen::CholmodAuto, 0, nullptr) && !attempt(Eigen::CholmodLDLt, 0, "simplicial LDLt")) {
+  if (order.size() != n) order = {};
+  if (!attempt(Eigen::CholmodAuto, 0, nullptr, order) && !attempt(Eigen::CholmodLDLt, 0, "simplicial LDLt")) {
     // Regularised retries: shift the diagonal by a growing fraction of its largest entry.
     for (double s = 1e-12; s <= 1e-2 && !rep.ok; s *= 100)
       attempt(Eigen::CholmodSupernodalLLt, s, "shifted LLt");
@@ -159,6 +183,13 @@ SolverReport PressureSolver::factorize(std::size_t n, std::span<const int32_t> r
     }
   }
   return rep;
+}
+
+std::vector<int32_t> PressureSolver::order() const {
+  const cholmod_factor* L = impl_->ok ? impl_->llt.factor() : nullptr;
+  if (!L || !L->Perm) return {};
+  const auto* p = static_cast<const int*>(L->Perm);
+  return std::vector<int32_t>(p, p + L->n);
 }
 
 void PressureSolver::solve(std::span<const double> b, std::span<double> x) const {

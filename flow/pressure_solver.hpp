@@ -8,6 +8,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <vector>
 
 namespace densus {
 
@@ -20,11 +21,13 @@ struct SolverReport {
   double relative_shift = 0;   // that shift over the matrix's largest diagonal entry
   double factor_nonzeros = 0;  // nnz(L) of the accepted factorisation (fill-in of the ordering)
   double factor_flops = 0;     // floating-point operations of the factorisation (CHOLMOD's estimate)
-  int ordering = -1;           // CHOLMOD ordering used (CHOLMOD_AMD = 2, CHOLMOD_METIS = 3, ...)
+  int ordering = -1;           // CHOLMOD ordering used (CHOLMOD_GIVEN = 1: a carried order, CHOLMOD_METIS = 3, ...)
   int sweep_tasks = 0;         // independent subtrees the solve's sweeps run in parallel (flow/factor_solve.hpp; 0: CHOLMOD's serial solve)
   double sweep_top_share = 1;  // the share of the factor in the tree's top (after the tasks)
   int sweep_wide_blocks = 0;   // blocks of the top swept by all threads
 };
+
+inline constexpr int CHOLMOD_GIVEN_ORDER = 1;  // SolverReport::ordering of a given order (CHOLMOD_GIVEN)
 
 // Sets the BLAS (found at run time: OpenBLAS or the reference one) to one thread; called before a factorisation.
 void single_threaded_blas();
@@ -35,9 +38,12 @@ class PressureSolver {
   ~PressureSolver();
   PressureSolver(PressureSolver&&) noexcept;
   PressureSolver& operator=(PressureSolver&&) noexcept;
-  // The lower triangle (row >= col, duplicates summed) of the symmetric matrix on n unknowns.
+  // The lower triangle (row >= col, duplicates summed) of the symmetric matrix on n unknowns. `order`: an
+  // elimination order to use (CHOLMOD_GIVEN; flow/order_carry.hpp) instead of METIS's, for the first attempt.
   SolverReport factorize(std::size_t n, std::span<const int32_t> row, std::span<const int32_t> col,
-                         std::span<const double> value);
+                         std::span<const double> value, std::span<const int32_t> order = {});
+  // The factor's elimination order (its final permutation, after CHOLMOD's postordering); empty without one.
+  std::vector<int32_t> order() const;
   // x = K^-1 b; zeros when no factorisation succeeded.
   void solve(std::span<const double> b, std::span<double> x) const;
 
