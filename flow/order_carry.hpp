@@ -24,6 +24,7 @@ struct PoreOrder {
   std::vector<int32_t> parent;  // its elimination tree: parent[k] is the position of k's parent (-1: a root)
   double fill = 0;             // nonzeros of L per unknown of the last METIS order in this chain (0: none)
   bool metis = false;          // the order is METIS's (a carried order is carried no further: its fill grows)
+  bool small = false;          // its factor is simplicial: the ordering is half the factorisation, worth carrying
 };
 
 // The elimination tree of the matrix with lower-triangle entries (row, col) in the order `order` (positions).

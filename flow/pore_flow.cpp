@@ -113,14 +113,15 @@ void build(PoreFlow::Build& b) {
       for (std::size_t i = 0; i < 4; ++i) k[i] = m.vertex_particle[std::size_t(net.vertex[r][i])];
       std::sort(k.begin(), k.end());
     }
-  // The order: a restart's; or carried from the last network when METIS ordered that one (a carried order
+  // The order: a restart's; or carried from the last network when METIS ordered that one, into a simplicial
+  // factor (below; a carried order
   // carried again grows the fill build after build: 1.16, 1.68, 1.99, 2.33 times METIS's at N = 1000), and
   // METIS's again when the carried one's fill exceeds METIS's by more than kRefill (one build after METIS it
   // is 1.15-1.45 times); else METIS's.
   constexpr double kRefill = 0.5;
   if (!b.restored) {
     b.used = BuildOrder{};
-    if (params.carry_order && b.hint.metis && b.hint.fill > 0 && !b.hint.order.empty()) {
+    if (params.carry_order && b.hint.metis && b.hint.small && b.hint.fill > 0 && !b.hint.order.empty()) {
       b.used.given = carried_order(b.hint, b.order.key, row, col);
       b.used.fill = b.hint.fill;
     }
@@ -141,6 +142,10 @@ void build(PoreFlow::Build& b) {
   b.order.parent = elimination_tree(b.order.order, row, col);
   b.order.fill = b.used.fill;
   b.order.metis = !b.report.order_carried;
+  // Carried only from a simplicial factor (CHOLMOD's choice below 250 flops per nonzero of L, N = 1000): there
+  // the ordering is half the factorisation; a supernodal factor's numeric part pays more for the extra fill
+  // than the ordering costs (N = 8000: 1.3-1.6 against 0.8 s per build).
+  b.order.small = b.report.solver.method == "simplicial LLt";
   b.restored = false;
   b.report.seconds_factorisation = since(t0);
   // The pores' edges between two spheres, each once (about 6 000 against 36 000 pore slots at N = 1000).
