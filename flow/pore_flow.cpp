@@ -106,8 +106,8 @@ void build(PoreFlow::Build& b) {
   }
   t0 = std::chrono::steady_clock::now();
   // Each unknown's pore by its four vertices (the inputs are in particle-id order: stable keys).
-  b.order.key.assign(std::size_t(nu), {});
-  for (std::size_t r = 0; r < np; ++r)
+  b.order.key.assign(params.carry_order ? std::size_t(nu) : 0, {});
+  for (std::size_t r = 0; r < np && params.carry_order; ++r)
     if (b.unknown[r] >= 0) {
       PoreKey& k = b.order.key[std::size_t(b.unknown[r])];
       for (std::size_t i = 0; i < 4; ++i) k[i] = m.vertex_particle[std::size_t(net.vertex[r][i])];
@@ -138,14 +138,16 @@ void build(PoreFlow::Build& b) {
     b.used.given.clear();
     b.used.fill = nu > 0 ? b.report.solver.factor_nonzeros / nu : 0;
   }
-  b.order.order = b.solver.order();
-  b.order.parent = elimination_tree(b.order.order, row, col);
   b.order.fill = b.used.fill;
   b.order.metis = !b.report.order_carried;
   // Carried only from a simplicial factor (CHOLMOD's choice below 250 flops per nonzero of L, N = 1000): there
   // the ordering is half the factorisation; a supernodal factor's numeric part pays more for the extra fill
   // than the ordering costs (N = 8000: 1.3-1.6 against 0.8 s per build).
   b.order.small = b.report.solver.method == "simplicial LLt";
+  // The order and its tree only where the next build may carry them.
+  const bool carriable = params.carry_order && b.order.metis && b.order.small;
+  b.order.order = carriable ? b.solver.order() : std::vector<int32_t>{};
+  b.order.parent = carriable ? elimination_tree(b.order.order, row, col) : std::vector<int32_t>{};
   b.restored = false;
   b.report.seconds_factorisation = since(t0);
   // The pores' edges between two spheres, each once (about 6 000 against 36 000 pore slots at N = 1000).
