@@ -54,8 +54,10 @@ struct NetworkRef {  // "fluid.network": the current pore network and its build'
   like<Wd, std::vector<int32_t>>& pore_vertices;
   like<Wd, double>& max_dt_D;
   like<Wd, std::vector<int32_t>>& build_order;
-  like<Wd, double>& build_order_fill;
 };
+// The network as a read reaches it (a pointer to const) or as a write (the owning pointer).
+inline const PoreFlow* flow_ref(const std::shared_ptr<PoreFlow>& p) { return p.get(); }
+inline std::shared_ptr<PoreFlow>& flow_ref(std::shared_ptr<PoreFlow>& p) { return p; }
 template <class Wd>
 struct NextNetworkRef {  // "fluid.next_network": a lagged build under way
   like<Wd, std::vector<Vec3>>& pos;
@@ -96,7 +98,7 @@ namespace particles {
 #define DENSUS_X(field, T, public_name, doc) DENSUS_KEY(field, "particles." #field, w.p.field)
 DENSUS_PARTICLE_FIELDS(DENSUS_X)
 #undef DENSUS_X
-DENSUS_KEY(lub_rate, "particles.lub_rate", w.lub_rate)      // each particle's largest viscous rate (lubrication)
+DENSUS_KEY(lub_rate, "particles.lub_rate", w.lub_rate)   // each particle's largest viscous rate (lubrication)
 DENSUS_KEY(f_fluid, "particles.f_fluid", w.fluid.force)  // the DEM-PFV force on each particle
 }  // namespace particles
 
@@ -141,13 +143,8 @@ struct network {
   static constexpr std::string_view name = "fluid.network";
   template <class Wd>
   static auto of(Wd& w) {
-    if constexpr (std::is_const_v<Wd>)
-      return NetworkRef<Wd>{w.fluid.flow.get(),    w.fluid.build_pos,   w.fluid.build_y,
-                            w.fluid.pore_vertices, w.fluid.max_dt_D,   w.fluid.build_order,
-                            w.fluid.build_order_fill};
-    else
-      return NetworkRef<Wd>{w.fluid.flow,          w.fluid.build_pos, w.fluid.build_y,       w.fluid.pore_vertices,
-                            w.fluid.max_dt_D,      w.fluid.build_order, w.fluid.build_order_fill};
+    return NetworkRef<Wd>{flow_ref(w.fluid.flow), w.fluid.build_pos, w.fluid.build_y,
+                          w.fluid.pore_vertices,  w.fluid.max_dt_D,  w.fluid.build_order};
   }
 };
 struct next_network {

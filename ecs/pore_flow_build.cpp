@@ -111,9 +111,8 @@ void use_build(const Settings& set, Net v, RunRecord& rec) {
       std::fprintf(stderr, "densus: warning: %s %s\n", where.c_str(), factorisation_fallback(s).c_str());
   }
   update_pore_vertices(v);
-  const BuildOrder order = f.flow->build_order();  // saved in the restart: the same factor after one
-  f.build_order = order.given;
-  f.build_order_fill = order.fill;
+  const std::span<const int32_t> order = f.flow->build_order();  // saved in the restart: the same factor after one
+  f.build_order.assign(order.begin(), order.end());
   // Stop with the cause rather than an overlap or a runaway later (flow/network_checks.hpp).
   const DragStiffness d =
       drag_stiffness(f.flow->network(), f.pore_vertices, v.get<P::mass>(), v.get<P::body>(), clock.dt);
@@ -165,7 +164,7 @@ namespace {
 // The network from the current positions and plates, or from given build inputs (a restart rebuilds the
 // network it saved).
 void rebuild_pore_flow(const Settings& set, Net v, RunRecord& rec, const std::vector<Vec3>* build_pos = nullptr,
-                       const double* build_y = nullptr, const BuildOrder* order = nullptr) {
+                       const double* build_y = nullptr, const std::vector<int32_t>* order = nullptr) {
   // The network follows the particles from the build positions (flow/pore_network.hpp vertex_positions).
   const auto f = v.get<key::fluid::network>();
   const auto& plates = v.get<key::plates>();
@@ -220,8 +219,7 @@ void restore_pore_flow(const Settings& set, Net v, RunRecord& rec) {
   const std::size_t n = v.get<P::pos>().size();
   if (f.flow || !set.fluid_coupling || v.get<key::clock>().phase != Phase::shear) return;
   if (f.build_pos.size() == n) {
-    const BuildOrder order{f.build_order, f.build_order_fill};
-    rebuild_pore_flow(set, v, rec, &f.build_pos, f.build_y, &order);
+    rebuild_pore_flow(set, v, rec, &f.build_pos, f.build_y, &f.build_order);
   } else {
     rebuild_pore_flow(set, v, rec);
   }

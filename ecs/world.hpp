@@ -50,10 +50,9 @@ struct Fluid {
   std::vector<int32_t> pore_vertices;    // 4 per pore: particle index, -1 bottom plate, -2 top plate
   std::vector<Vec3> build_pos;           // positions of the last network build (restart: same network)
   double build_y[2] = {0, 0};            // plate heights of the last build
-  // The elimination order its factor was made with (flow/order_carry.hpp; empty: METIS's) and the fill of the
-  // METIS order it was carried from: a restart factorises the same network the same way.
+  // The elimination order its factor was given (flow/order_carry.hpp; empty: METIS's): a restart factorises
+  // the same network the same way.
   std::vector<int32_t> build_order;
-  double build_order_fill = 0;
   // A network being built (fluid.rebuild_lag): its inputs and the step at which it replaces the current one
   // (next_step -1: none). Saved in the restart, so a continued run adopts the same network at the same step.
   std::vector<Vec3> next_pos;

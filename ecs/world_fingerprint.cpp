@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "flow/pore_flow.hpp"
+#include "flow/triangulation.hpp"
 
 namespace densus {
 namespace {
@@ -73,7 +74,10 @@ std::map<std::string, uint64_t> component_fingerprints(const World& w) {
   put("box.lees_edwards", Hash().add(w.box.Ly).add(w.box.le_offset).add(w.box.le_speed));
   put("clock", Hash().add(w.phase).add(w.step).add(w.prepare_steps).add(w.time).add(w.strain).add(w.dt).add(w.plate_speed));
   put("neighbours.reference", Hash().add(w.ref_pos).add(w.ref_box).add(w.ref_step).add(w.ref_strain).add(w.neighbour_builds));
-  put("neighbours.mesh", Hash().add(w.mesh.get()));
+  Hash mesh;  // rebuilt in place: its contents, not only the pointer
+  mesh.add(w.mesh.get());
+  if (w.mesh) mesh.add(w.mesh->mesh().vertex_particle).add(w.mesh->mesh().vertex_pos).add(w.mesh->mesh().cell_vertex);
+  put("neighbours.mesh", mesh);
   put("particles.lub_rate", Hash().add(w.lub_rate));
   const Fluid& f = w.fluid;
   put("particles.f_fluid", Hash().add(f.force));
@@ -83,7 +87,7 @@ std::map<std::string, uint64_t> component_fingerprints(const World& w) {
   put("fluid.mesh_action", Hash().add(f.action));
   put("fluid.network", Hash().add(f.flow.get()).add(f.flow ? f.flow->report().solver.factor_nonzeros : 0.0)
                            .add(f.build_pos).add(f.build_y).add(f.pore_vertices).add(f.max_dt_D)
-                           .add(f.build_order).add(f.build_order_fill));
+                           .add(f.build_order));
   put("fluid.next_network", Hash().add(f.next_pos).add(f.next_y).add(f.next_step));
   const EnergyBudget& e = w.energy;
   put("energy", Hash().add(e.stage).add(e.kinetic_prev).add(e.plate_vel_prev).add(e.plate_force_prev)

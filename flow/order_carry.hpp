@@ -20,11 +20,11 @@ using PoreKey = std::array<int32_t, 4>;  // a pore's four vertices (particles in
 
 struct PoreOrder {
   std::vector<PoreKey> key;    // per unknown of the network
-  std::vector<int32_t> order;  // the factor's elimination order: order[k] is the unknown eliminated k-th
+  std::vector<int32_t> order;   // the factor's elimination order: order[k] is the unknown eliminated k-th (empty:
+                                // nothing to carry)
   std::vector<int32_t> parent;  // its elimination tree: parent[k] is the position of k's parent (-1: a root)
-  double fill = 0;             // nonzeros of L per unknown of the last METIS order in this chain (0: none)
-  bool metis = false;          // the order is METIS's (a carried order is carried no further: its fill grows)
-  bool small = false;          // its factor is simplicial: the ordering is half the factorisation, worth carrying
+  double fill = 0;             // its factor's nonzeros of L per unknown
+
 };
 
 // The elimination tree of the matrix with lower-triangle entries (row, col) in the order `order` (positions).

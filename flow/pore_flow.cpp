@@ -22,10 +22,10 @@ struct PoreFlow::Build {
   FluidForceCache cache;
   FlowBuildReport report;
   PressureSystem system;
-  PoreOrder hint;            // the last network's order, set before the build (empty: METIS orders)
-  BuildOrder used;           // the order this build factorised with
-  bool restored = false;     // `used.given` was set by a restart, not carried
-  PoreOrder order;           // this build's keys, factor order and reference fill, the next build's hint
+  PoreOrder hint;                // the last network's order, set before the build (empty: METIS orders)
+  std::vector<int32_t> given;    // the order this build gave CHOLMOD (empty: METIS's)
+  bool restored = false;         // `given` was set by a restart, not carried
+  PoreOrder order;               // this build's keys, factor order and reference fill, the next build's hint
   std::vector<int32_t> unknown;  // pore -> unknown (-1: imposed pressure)
   std::vector<double> p_fixed;   // imposed pressures (Dirichlet pores)
   std::vector<double> b_static;  // right-hand side from imposed pressures and the gradient
@@ -113,41 +113,32 @@ void build(PoreFlow::Build& b) {
       for (std::size_t i = 0; i < 4; ++i) k[i] = m.vertex_particle[std::size_t(net.vertex[r][i])];
       std::sort(k.begin(), k.end());
     }
-  // The order: a restart's; or carried from the last network when METIS ordered that one, into a simplicial
-  // factor (below; a carried order
-  // carried again grows the fill build after build: 1.16, 1.68, 1.99, 2.33 times METIS's at N = 1000), and
-  // METIS's again when the carried one's fill exceeds METIS's by more than kRefill (one build after METIS it
-  // is 1.15-1.45 times); else METIS's.
+  // The order: a restart's; or carried from the last network (when that one left an order to carry, below),
+  // and METIS's instead when the carried one's fill exceeds METIS's by more than kRefill (one build after
+  // METIS it is 1.15-1.45 times); else METIS's.
   constexpr double kRefill = 0.5;
   if (!b.restored) {
-    b.used = BuildOrder{};
-    if (params.carry_order && b.hint.metis && b.hint.small && b.hint.fill > 0 && !b.hint.order.empty()) {
-      b.used.given = carried_order(b.hint, b.order.key, row, col);
-      b.used.fill = b.hint.fill;
-    }
+    b.given.clear();
+    if (params.carry_order && !b.hint.order.empty()) b.given = carried_order(b.hint, b.order.key, row, col);
   }
-  b.report.solver = b.solver.factorize(std::size_t(nu), row, col, val, b.used.given);
-  b.report.order_carried = !b.used.given.empty() && b.report.solver.ordering == CHOLMOD_GIVEN_ORDER;
-  if (!b.restored && b.report.order_carried && b.report.solver.factor_nonzeros > (1 + kRefill) * b.used.fill * nu) {
-    b.used = BuildOrder{};
+  b.report.solver = b.solver.factorize(std::size_t(nu), row, col, val, b.given);
+  b.report.order_carried = !b.given.empty() && b.report.solver.ordering == CHOLMOD_GIVEN_ORDER;
+  if (!b.restored && b.report.order_carried && b.report.solver.factor_nonzeros > (1 + kRefill) * b.hint.fill * nu) {
     b.report.solver = b.solver.factorize(std::size_t(nu), row, col, val);
     b.report.order_carried = false;
     b.report.order_refreshed = true;
   }
-  if (!b.report.order_carried) {
-    b.used.given.clear();
-    b.used.fill = nu > 0 ? b.report.solver.factor_nonzeros / nu : 0;
-  }
-  b.order.fill = b.used.fill;
-  b.order.metis = !b.report.order_carried;
-  // Carried only from a simplicial factor (CHOLMOD's choice below 250 flops per nonzero of L, N = 1000): there
-  // the ordering is half the factorisation; a supernodal factor's numeric part pays more for the extra fill
-  // than the ordering costs (N = 8000: 1.3-1.6 against 0.8 s per build).
-  b.order.small = b.report.solver.method == "simplicial LLt";
-  // The order and its tree only where the next build may carry them.
-  const bool carriable = params.carry_order && b.order.metis && b.order.small;
+  if (!b.report.order_carried) b.given.clear();
+  // The next build may carry this one's order only when METIS made it (a carried order carried again grows
+  // the fill build after build: 1.16, 1.68, 1.99, 2.33 times METIS's at N = 1000) into a simplicial factor
+  // (CHOLMOD's choice below 250 flops per nonzero of L, N = 1000: there the ordering is half the
+  // factorisation; a supernodal factor's numeric part pays more for the extra fill than the ordering costs,
+  // N = 8000: 1.3-1.6 against 0.8 s per build).
+  const bool carriable =
+      params.carry_order && !b.report.order_carried && b.report.solver.method == "simplicial LLt" && nu > 0;
   b.order.order = carriable ? b.solver.order() : std::vector<int32_t>{};
   b.order.parent = carriable ? elimination_tree(b.order.order, row, col) : std::vector<int32_t>{};
+  b.order.fill = carriable ? b.report.solver.factor_nonzeros / nu : 0;
   b.restored = false;
   b.report.seconds_factorisation = since(t0);
   // The pores' edges between two spheres, each once (about 6 000 against 36 000 pore slots at N = 1000).
@@ -216,7 +207,7 @@ void PoreFlow::adopt(std::unique_ptr<Build> b) {
 }
 
 void PoreFlow::rebuild(const Box& box, std::span<const Vec3> pos, std::span<const double> radius, double y_bottom,
-                       double y_top, const FlowParams& params, const BuildOrder* restored) {
+                       double y_top, const FlowParams& params, const std::vector<int32_t>* restored) {
   if (pending_.valid()) {
     spare_ = pending_.get();
     thread_cap = 0;
@@ -227,15 +218,17 @@ void PoreFlow::rebuild(const Box& box, std::span<const Vec3> pos, std::span<cons
   b->in = inputs(box, pos, radius, y_bottom, y_top, params);
   b->hint = cur_ ? cur_->order : PoreOrder{};
   b->restored = restored != nullptr;
-  if (restored) b->used = *restored;
+  if (restored) b->given = *restored;
   build(*b);
   adopt(std::move(b));
 }
 
-BuildOrder PoreFlow::build_order() const { return cur_ ? cur_->used : BuildOrder{}; }
+std::span<const int32_t> PoreFlow::build_order() const {
+  return cur_ ? std::span<const int32_t>(cur_->given) : std::span<const int32_t>();
+}
 
-void PoreFlow::start_rebuild(const Box& box, std::span<const Vec3> pos, std::span<const double> radius,
-                             double y_bottom, double y_top, const FlowParams& params, bool background) {
+void PoreFlow::start_rebuild(const Box& box, std::span<const Vec3> pos, std::span<const double> radius, double y_bottom,
+                             double y_top, const FlowParams& params, bool background) {
   if (rebuild_pending()) adopt_rebuild();
   std::unique_ptr<Build> b = spare_ ? std::move(spare_) : std::make_unique<Build>();
   b->in = inputs(box, pos, radius, y_bottom, y_top, params);
@@ -337,7 +330,8 @@ std::vector<double> PoreFlow::throat_flux() const {
   const Vec3 G = cur().in.params.gradient;
   for (std::size_t t = 0; t < q.size(); ++t) {
     const double gs = G.x * cur().net.throat_offset[t].x + G.z * cur().net.throat_offset[t].z;
-    q[t] = cur().net.conductance[t] * (p_[std::size_t(cur().net.throat_a[t])] - p_[std::size_t(cur().net.throat_b[t])] - gs);
+    q[t] = cur().net.conductance[t] *
+           (p_[std::size_t(cur().net.throat_a[t])] - p_[std::size_t(cur().net.throat_b[t])] - gs);
   }
   return q;
 }
@@ -346,7 +340,8 @@ double PoreFlow::plate_flux(int b) const {
   const auto q = throat_flux();
   double s = 0;
   for (std::size_t t = 0; t < q.size(); ++t) {
-    const int da = cur().net.dirichlet[std::size_t(cur().net.throat_a[t])], db = cur().net.dirichlet[std::size_t(cur().net.throat_b[t])];
+    const int da = cur().net.dirichlet[std::size_t(cur().net.throat_a[t])],
+              db = cur().net.dirichlet[std::size_t(cur().net.throat_b[t])];
     if (da < 0 && db == b) s += q[t];
     if (db < 0 && da == b) s -= q[t];
   }

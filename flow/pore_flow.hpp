@@ -49,13 +49,6 @@ struct FlowBuildReport {
   bool order_refreshed = false;  // a carried order had grown the fill too much: METIS ordered again
 };
 
-// The elimination order a network build used, what a restart saves to factorise it the same way: the order
-// given to CHOLMOD (empty: METIS's) and the fill of the last METIS order it was carried from.
-struct BuildOrder {
-  std::vector<int32_t> given;
-  double fill = 0;
-};
-
 // The inputs of one network build: what a restart saves to rebuild the same network bit for bit.
 struct FlowInputs {
   Box box;
@@ -73,11 +66,13 @@ class PoreFlow {
   PoreFlow& operator=(PoreFlow&&) noexcept;
 
   // Builds the network of these inputs and uses it from now on (a pending build is waited for and dropped);
-  // `restored`: the order the build factorises with (a restart's; by default carried from the current network).
+  // `restored`: the order the build gives CHOLMOD (a restart's, empty: METIS's; by default carried from the
+  // current network when it can be).
   void rebuild(const Box& box, std::span<const Vec3> pos, std::span<const double> radius, double y_bottom, double y_top,
-               const FlowParams& params, const BuildOrder* restored = nullptr);
-  // The order the current network's factor was made with (saved in a restart).
-  BuildOrder build_order() const;
+               const FlowParams& params, const std::vector<int32_t>* restored = nullptr);
+  // The order the current network's factor was given (empty: METIS's): what a restart saves to factorise the
+  // same network the same way.
+  std::span<const int32_t> build_order() const;
   // Starts building the network of these inputs (copied) on a thread of its own when `background`, else at
   // once; the current network stays in use until adopt_rebuild(). One pending build at a time.
   void start_rebuild(const Box& box, std::span<const Vec3> pos, std::span<const double> radius, double y_bottom,

@@ -5,6 +5,7 @@
 #include <Eigen/CholmodSupport>
 #include <Eigen/SparseCore>
 #include <algorithm>
+#include <type_traits>
 #include <vector>
 
 #include "flow/factor_solve.hpp"
@@ -30,8 +31,8 @@ class Cholmod : public Eigen::CholmodDecomposition<SpMat, Eigen::Lower> {
       m_cholmodFactor = nullptr;
     }
     cholmod_sparse As = Eigen::viewAsCholmod(A.selfadjointView<Eigen::Lower>());
-    std::vector<int> perm(order.begin(), order.end());
-    m_cholmodFactor = cholmod_analyze_p(&As, perm.data(), nullptr, 0, &cholmod());
+    static_assert(std::is_same_v<int32_t, int>, "CHOLMOD's int interface");
+    m_cholmodFactor = cholmod_analyze_p(&As, const_cast<int*>(order.data()), nullptr, 0, &cholmod());  // read only
     m_isInitialized = true;
     m_info = Eigen::Success;
     m_analysisIsOk = true;

@@ -60,7 +60,6 @@ PoreOrder order_of(const Graph& g, const PressureSolver& s) {
   o.key = g.key;
   o.order = s.order();
   o.parent = elimination_tree(o.order, row, col);
-  o.metis = true;
   return o;
 }
 
@@ -105,7 +104,6 @@ TEST(OrderCarry, ChangedGraphGetsAGoodOrder) {
   const PoreOrder o = order_of(g, first);
   // the next graph: drop every 20th node, add one new node per dropped one, joined to the dropped node's
   // neighbours that remain (renumbered) and to the previous new node when adjacent
-  std::mt19937 rng(7);
   std::vector<int32_t> next_id(g.size(), -1);
   Graph h;
   for (std::size_t u = 0; u < g.size(); ++u)

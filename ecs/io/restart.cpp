@@ -191,7 +191,6 @@ RestartData load_restart(const std::string& arg, World& w) {
     w.fluid.build_y[1] = h5::attr_double(r.id(), "flow_build_y_top");
     if (h5::exists(r.id(), "flow_build_order")) {  // absent before the carried orders: METIS, as then
       w.fluid.build_order = read_ints<int32_t>(r.id(), "flow_build_order");
-      w.fluid.build_order_fill = h5::attr_double(r.id(), "flow_build_order_fill");
     }
   }
   if (h5::exists(r.id(), "flow_next_pos")) {

@@ -33,7 +33,7 @@ const std::vector<StateComponent>& restart_state() {
         {"pairs.index", {}},  // the CSR index, rebuilt from the list
         // the pore network's inputs (a restart rebuilds the same network), and those of a lagged build
         {"fluid.network",
-         {"flow_build_pos", "flow_build_y_bottom", "flow_build_y_top", "flow_build_order", "flow_build_order_fill"},
+         {"flow_build_pos", "flow_build_y_bottom", "flow_build_y_top", "flow_build_order"},
          fluid},
         {"fluid.next_network", {"flow_next_pos", "flow_next_y_bottom", "flow_next_y_top", "flow_next_step"},
          lagged_fluid, true},

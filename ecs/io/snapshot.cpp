@@ -260,9 +260,7 @@ void RunFile::write_state(StateView v) {
     write_vec3(r.id(), "flow_build_pos", network.build_pos);
     h5::attr(r.id(), "flow_build_y_bottom", network.build_y[0]);
     h5::attr(r.id(), "flow_build_y_top", network.build_y[1]);
-    // the order its factor was made with (flow/order_carry.hpp; empty: METIS's) and the reference fill
-    write_ints(r.id(), "flow_build_order", network.build_order);
-    h5::attr(r.id(), "flow_build_order_fill", network.build_order_fill);
+    write_ints(r.id(), "flow_build_order", network.build_order);  // its factor's given order (empty: METIS's)
   }
   if (next.step >= 0) {  // a lagged build under way: its inputs and the step it is adopted at
     write_vec3(r.id(), "flow_next_pos", next.pos);
