@@ -184,14 +184,28 @@ void rebuild_pore_flow(const Settings& set, Net v, RunRecord& rec, const std::ve
   use_build(set, v, rec);
 }
 
-// A lagged build from the current positions, adopted at step + fluid.rebuild_lag.
+// A lagged build, adopted at step + L (fluid.rebuild_lag), from the positions predicted for that step,
+// x + L dt v and the plates' y + L dt v_y (fluid.rebuild_predict), or from the current ones. The prediction
+// carries the shear and the plates' motion over the lag, which the current positions miss by L steps: the
+// adopted network fits the packing it serves, and the edge criterion, measured from its build positions,
+// counts only what the prediction missed (O((L dt)^2 |a|) and the velocities' decorrelation over the lag).
+// N = 1000, lag 50, the mean edge change at adoption in mean radii: 0.018 against 0.19 with lubrication
+// (18 builds in 2000 steps against 32); 0.30 against 0.34 with contacts alone, whose velocities decorrelate
+// within the lag (bench/results/pore_flow.md).
 void start_pore_flow(const Settings& set, Net v) {
   const auto next = v.get<key::fluid::next_network>();
   const auto& plates = v.get<key::plates>();
-  next.pos = v.get<P::pos>();
-  next.y[0] = plates[0].y;
-  next.y[1] = plates[1].y;
-  next.step = v.get<key::clock>().step + set.flow_rebuild_lag;
+  const auto clock = v.get<key::clock>();
+  const double ahead = set.flow_rebuild_predict ? double(set.flow_rebuild_lag) * clock.dt : 0.0;
+  const auto& pos = v.get<P::pos>();
+  const auto& vel = v.get<P::vel>();
+  next.pos = pos;
+  for (int b = 0; b < 2; ++b) next.y[b] = plates[b].y;
+  if (ahead > 0) {
+    for (std::size_t k = 0; k < pos.size(); ++k) next.pos[k] += ahead * vel[k];
+    for (int b = 0; b < 2; ++b) next.y[b] += ahead * plates[b].vel.y;
+  }
+  next.step = clock.step + set.flow_rebuild_lag;
   start(set, v);
 }
 

@@ -14,11 +14,12 @@ namespace densus {
 // fluid.rebuild = "edges" in the shear phase of a coupled run: the network has its own criterion.
 bool kept_network(const Settings& set, Phase phase);
 
-// What the network's builds read (the particles in id order, the plates, the pair list's Verlet test) and
+// What the network's builds read (the particles in id order, their velocities for a lagged build's
+// prediction, the plates, the pair list's Verlet test) and
 // write (the network, a lagged build under way, what was done, the per-pore and per-particle arrays a build
 // resets to its size).
 using PoreNetworkView =
-    View<Reads<key::particles::pos, key::particles::radius, key::particles::mass, key::particles::body,
+    View<Reads<key::particles::pos, key::particles::vel, key::particles::radius, key::particles::mass, key::particles::body,
                key::particles::id, key::box, key::plates, key::clock, key::neighbour_reference>,
          Writes<key::fluid::network, key::fluid::next_network, key::fluid::mesh_action, key::fluid::pressure,
                 key::fluid::volume, key::particles::f_fluid>>;

@@ -69,6 +69,8 @@ struct Settings {
   // fluid.rebuild_lag: a due network is built from the positions of that step and adopted this many steps
   // later (0: at once); the build runs on its own thread meanwhile when the run has more than one.
   int64_t flow_rebuild_lag = 0;
+  // fluid.rebuild_predict: a lagged build is made from the positions extrapolated to its adoption step.
+  bool flow_rebuild_predict = true;
   FlowParams flow;  // its viscosity is Settings::viscosity, known once the shear rate is (taken at each build)
   double target_mu_err = 0;        // run.target_mu_err: stop once the steady mu has this standard error (0: off)
   double target_mu_rel_err = 0;    // run.target_mu_rel_err: the same as a fraction of mu (0: off)

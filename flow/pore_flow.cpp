@@ -121,9 +121,11 @@ void build(PoreFlow::Build& b) {
     b.given.clear();
     if (params.carry_order && !b.hint.order.empty()) b.given = carried_order(b.hint, b.order.key, row, col);
   }
-  b.report.solver = b.solver.factorize(std::size_t(nu), row, col, val, b.given);
+  // The carried order's fill is known from its symbolic analysis, before the numeric factorisation is paid.
+  const double max_nonzeros = b.restored || b.given.empty() ? 0 : (1 + kRefill) * b.hint.fill * nu;
+  b.report.solver = b.solver.factorize(std::size_t(nu), row, col, val, b.given, max_nonzeros);
   b.report.order_carried = !b.given.empty() && b.report.solver.ordering == CHOLMOD_GIVEN_ORDER;
-  if (!b.restored && b.report.order_carried && b.report.solver.factor_nonzeros > (1 + kRefill) * b.hint.fill * nu) {
+  if (b.report.solver.over_fill) {
     b.report.solver = b.solver.factorize(std::size_t(nu), row, col, val);
     b.report.order_carried = false;
     b.report.order_refreshed = true;
@@ -241,10 +243,12 @@ void PoreFlow::start_rebuild(const Box& box, std::span<const Vec3> pos, std::spa
     return;
   }
   // The thread owns the build until it returns it; nothing else touches `b` meanwhile. The build is serial
-  // (CGAL, the network, CHOLMOD with one BLAS thread), so the run's loops keep to the calling thread until
-  // the adoption: the two threads get a core each.
+  // (CGAL, the network, CHOLMOD with one BLAS thread), so the run's loops keep to the calling thread while it
+  // runs, and take both again as soon as it is done (not at the adoption, up to the lag's steps later): the
+  // two threads get a core each.
   pending_ = std::async(std::launch::async, [b = std::move(b)]() mutable {
     build(*b);
+    thread_cap = 0;
     return std::move(b);
   });
   thread_cap = 1;

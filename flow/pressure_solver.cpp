@@ -24,8 +24,9 @@ class Cholmod : public Eigen::CholmodDecomposition<SpMat, Eigen::Lower> {
     return L->Perm ? int64_t(static_cast<const int*>(L->Perm)[L->minor]) : int64_t(L->minor);
   }
   const cholmod_factor* factor() const { return m_cholmodFactor; }
-  // analyzePattern and factorize with a given elimination order (CHOLMOD_GIVEN; postordered by CHOLMOD).
-  void compute_given(const SpMat& A, std::span<const int32_t> order) {
+  // analyzePattern and factorize with a given elimination order (CHOLMOD_GIVEN; postordered by CHOLMOD);
+  // false, with nothing factorised, when the analysis finds more than max_nonzeros in L (0: no limit).
+  bool compute_given(const SpMat& A, std::span<const int32_t> order, double max_nonzeros) {
     if (m_cholmodFactor) {
       cholmod_free_factor(&m_cholmodFactor, &cholmod());
       m_cholmodFactor = nullptr;
@@ -39,9 +40,14 @@ class Cholmod : public Eigen::CholmodDecomposition<SpMat, Eigen::Lower> {
     m_factorizationIsOk = false;
     if (!m_cholmodFactor) {
       m_info = Eigen::NumericalIssue;
-      return;
+      return true;
+    }
+    if (max_nonzeros > 0 && cholmod().lnz > max_nonzeros) {
+      m_info = Eigen::NumericalIssue;
+      return false;
     }
     factorize(A);
+    return true;
   }
   const char* kind() const {
     if (!m_cholmodFactor) return "none";
@@ -94,7 +100,8 @@ PressureSolver::PressureSolver(PressureSolver&&) noexcept = default;
 PressureSolver& PressureSolver::operator=(PressureSolver&&) noexcept = default;
 
 SolverReport PressureSolver::factorize(std::size_t n, std::span<const int32_t> row, std::span<const int32_t> col,
-                                       std::span<const double> value, std::span<const int32_t> order) {
+                                       std::span<const double> value, std::span<const int32_t> order,
+                                       double max_nonzeros) {
   SolverReport rep;
   single_threaded_blas();
   impl_ = std::make_unique<Impl>();  // a fresh CHOLMOD state per triangulation
@@ -141,10 +148,13 @@ SolverReport PressureSolver::factorize(std::size_t n, std::span<const int32_t> r
     c.method[0].ordering = given.empty() ? CHOLMOD_METIS : CHOLMOD_GIVEN;
     c.postorder = 1;
     f.setShift(shift);
-    if (given.empty())
+    if (given.empty()) {
       f.compute(A);
-    else
-      f.compute_given(A, given);
+    } else if (!f.compute_given(A, given, max_nonzeros)) {
+      rep.over_fill = true;
+      rep.factor_nonzeros = f.cholmod().lnz;
+      return false;
+    }
     if (given.empty() && metis && c.status == CHOLMOD_NOT_INSTALLED) {
       metis = false;
       c.nmethods = 0;
@@ -165,7 +175,8 @@ SolverReport PressureSolver::factorize(std::size_t n, std::span<const int32_t> r
     return false;
   };
   if (order.size() != n) order = {};
-  if (!attempt(Eigen::CholmodAuto, 0, nullptr, order) && !attempt(Eigen::CholmodLDLt, 0, "simplicial LDLt")) {
+  if (!attempt(Eigen::CholmodAuto, 0, nullptr, order) && rep.over_fill) return rep;
+  if (!rep.ok && !attempt(Eigen::CholmodLDLt, 0, "simplicial LDLt")) {
     // Regularised retries: shift the diagonal by a growing fraction of its largest entry.
     for (double s = 1e-12; s <= 1e-2 && !rep.ok; s *= 100)
       attempt(Eigen::CholmodSupernodalLLt, s, "shifted LLt");

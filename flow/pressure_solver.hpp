@@ -25,6 +25,7 @@ struct SolverReport {
   int sweep_tasks = 0;         // independent subtrees the solve's sweeps run in parallel (flow/factor_solve.hpp; 0: CHOLMOD's serial solve)
   double sweep_top_share = 1;  // the share of the factor in the tree's top (after the tasks)
   int sweep_wide_blocks = 0;   // blocks of the top swept by all threads
+  bool over_fill = false;      // the given order's symbolic nnz(L) exceeded the limit: not factorised (ok false)
 };
 
 inline constexpr int CHOLMOD_GIVEN_ORDER = 1;  // SolverReport::ordering of a given order (CHOLMOD_GIVEN)
@@ -39,9 +40,12 @@ class PressureSolver {
   PressureSolver(PressureSolver&&) noexcept;
   PressureSolver& operator=(PressureSolver&&) noexcept;
   // The lower triangle (row >= col, duplicates summed) of the symmetric matrix on n unknowns. `order`: an
-  // elimination order to use (CHOLMOD_GIVEN; flow/order_carry.hpp) instead of METIS's, for the first attempt.
+  // elimination order to use (CHOLMOD_GIVEN; flow/order_carry.hpp) instead of METIS's, for the first attempt;
+  // `max_nonzeros` > 0: if that order's symbolic analysis gives a factor with more nonzeros, nothing is
+  // factorised (over_fill; the caller orders again) and the numeric factorisation is not paid for.
   SolverReport factorize(std::size_t n, std::span<const int32_t> row, std::span<const int32_t> col,
-                         std::span<const double> value, std::span<const int32_t> order = {});
+                         std::span<const double> value, std::span<const int32_t> order = {},
+                         double max_nonzeros = 0);
   // The factor's elimination order (its final permutation, after CHOLMOD's postordering); empty without one.
   std::vector<int32_t> order() const;
   // x = K^-1 b; zeros when no factorisation succeeded.

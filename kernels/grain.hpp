@@ -16,6 +16,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
 #include <utility>
 #include <vector>
@@ -42,15 +43,16 @@ inline std::size_t reduce_grain = 2048;
 inline bool tbb_loops = false;
 
 // Set while another thread of the run works on its own (a pore network built in the background,
-// flow/pore_flow.cpp): the step's loops then take at most this many threads (0: no cap). Chunking never
-// changes results, so the cap changes only the speed.
-inline std::size_t thread_cap = 0;
+// flow/pore_flow.cpp, which clears it when it finishes): the step's loops then take at most this many threads
+// (0: no cap). Chunking never changes results, so the cap changes only the speed.
+inline std::atomic<std::size_t> thread_cap{0};
 
 inline std::size_t worker_count() {
   const std::size_t n =
       std::min<std::size_t>(std::size_t(tbb::this_task_arena::max_concurrency()),
                             tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
-  return thread_cap > 0 ? std::min(n, thread_cap) : n;
+  const std::size_t cap = thread_cap.load(std::memory_order_relaxed);
+  return cap > 0 ? std::min(n, cap) : n;
 }
 
 inline std::size_t work_grain(std::size_t n, std::size_t floor) {

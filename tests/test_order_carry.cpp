@@ -166,3 +166,33 @@ TEST(OrderCarry, EliminationTreeIsTheFactorsTree) {
   }
   EXPECT_EQ(elimination_tree(order, row, col), parent);
 }
+
+// A given order whose symbolic fill exceeds the caller's limit is refused before its numeric factorisation
+// (the build then orders with METIS): the natural order of a grid fills far more than METIS's.
+TEST(OrderCarry, OverFilledGivenOrderIsRefusedBeforeFactorising) {
+  const Graph g = grid(12);
+  std::vector<int32_t> row, col;
+  std::vector<double> val;
+  g.entries(row, col, val);
+  PressureSolver metis;
+  const SolverReport rm = metis.factorize(g.size(), row, col, val);
+  ASSERT_TRUE(rm.ok);
+  std::vector<int32_t> natural(g.size());
+  for (std::size_t k = 0; k < natural.size(); ++k) natural[k] = int32_t(k);
+  PressureSolver unlimited;
+  const SolverReport ru = unlimited.factorize(g.size(), row, col, val, natural);
+  ASSERT_TRUE(ru.ok);
+  EXPECT_GT(ru.factor_nonzeros, 1.5 * rm.factor_nonzeros);
+  PressureSolver limited;
+  const SolverReport rl = limited.factorize(g.size(), row, col, val, natural, 1.5 * rm.factor_nonzeros);
+  EXPECT_FALSE(rl.ok);
+  EXPECT_TRUE(rl.over_fill);
+  EXPECT_EQ(rl.factor_nonzeros, ru.factor_nonzeros);  // the symbolic count is the factor's
+  EXPECT_EQ(rl.attempts, 1);                          // no fallback was tried
+  PressureSolver roomy;
+  const SolverReport rr = roomy.factorize(g.size(), row, col, val, natural, 1.01 * ru.factor_nonzeros);
+  EXPECT_TRUE(rr.ok);
+  EXPECT_FALSE(rr.over_fill);
+  const std::vector<double> xm = solve(metis, g.size()), xr = solve(roomy, g.size());
+  for (std::size_t k = 0; k < xm.size(); ++k) EXPECT_NEAR(xr[k], xm[k], 1e-9 * (1 + std::abs(xm[k])));
+}

@@ -260,12 +260,12 @@ TEST(PoreFlowCoupling, LaggedNetworkSameOnAnyThreadsAndRestartsExactly) {
   const World now = test::run(scene("run.steps=600", "fluid.rebuild_lag=0"), base + "_0", 1);
   EXPECT_FALSE(test::same_bits(one.p.pos, now.p.pos));
 
-  test::run(scene("run.steps=300"), base + "_first", 2);
+  test::run(scene("run.steps=280"), base + "_first", 2);  // a build started at 238 is adopted at 298
   {
     auto f = h5::open_file(base + "_first/restart.h5");
     auto r = h5::group(f.id(), "/restart");
     ASSERT_TRUE(h5::exists(r.id(), "flow_next_pos")) << "the restart must be taken while a build is under way";
-    EXPECT_GT(h5::attr_int(r.id(), "flow_next_step"), 300);
+    EXPECT_GT(h5::attr_int(r.id(), "flow_next_step"), 280);
   }
   Scene cont = load_scene_text(read_scene_toml(base + "_first/run.h5"), "stored");
   cont.set("run.steps=600");
@@ -274,4 +274,44 @@ TEST(PoreFlowCoupling, LaggedNetworkSameOnAnyThreadsAndRestartsExactly) {
   EXPECT_TRUE(test::same_bits(one.p.pos, resumed.p.pos));
   EXPECT_TRUE(test::same_bits(one.p.vel, resumed.p.vel));
   EXPECT_TRUE(test::same_bits(one.fluid.pressure, resumed.fluid.pressure));
+}
+
+// fluid.rebuild_predict: a lagged network built from the positions extrapolated to its adoption step fits
+// the packing it serves. Against the same run with the network built and used at once (lag 0), its pore
+// pressures and fluid forces stay closer than those of the network built from the start step's positions,
+// and it is due less often (its edge criterion no longer counts the lag's affine shear).
+TEST(PoreFlowCoupling, PredictedLaggedNetworkIsCloserToTheUnlaggedRun) {
+  const char* text =
+      "[particles]\ncount = 300\nseed = 11\n[shear]\ninertial_number = 0.14\n"
+      "[fluid]\nviscous_number = 0.2\ncoupling = true\nalpha = 100.0\nrebuild = \"edges\"\nrebuild_lag = 60\n"
+      "[lubrication]\npairs = \"triangulation\"\nrebuild_displacement = 0.1\n"
+      "[run]\nsteps = 600\nobserve_interval = 100\nsnapshot_interval = 600\n[output]\nprogress = false\n";
+  auto scene = [&](const char* extra) {
+    Scene s = load_scene_text(text, "predicted.toml");
+    s.set(extra);
+    return s;
+  };
+  const std::string base = scratch_dir("pfv_predict");
+  RunRecord rec_now, rec_pred;
+  const World at_once = test::run(scene("fluid.rebuild_lag=0"), base + "_0", 1);
+  const World now = test::run(scene("fluid.rebuild_predict=false"), base + "_now", 1, "", &rec_now);
+  const World pred = test::run(scene("fluid.rebuild_predict=true"), base + "_pred", 1, "", &rec_pred);
+  // Per particle by id (the Morton reorder renumbers the particles at each run's own pair-list rebuilds).
+  auto rms = [](const World& a, const World& b, auto field) {
+    std::vector<std::size_t> ia(a.p.id.size()), ib(b.p.id.size());
+    for (std::size_t k = 0; k < ia.size(); ++k) ia[std::size_t(a.p.id[k])] = k, ib[std::size_t(b.p.id[k])] = k;
+    double s = 0;
+    for (std::size_t q = 0; q < ia.size(); ++q) s += norm2(field(a)[ia[q]] - field(b)[ib[q]]);
+    return std::sqrt(s / double(ia.size()));
+  };
+  auto force = [](const World& w) -> const std::vector<Vec3>& { return w.fluid.force; };
+  auto position = [](const World& w) -> const std::vector<Vec3>& { return w.p.pos; };
+  const double f_now = rms(now, at_once, force), f_pred = rms(pred, at_once, force);
+  const double x_now = rms(now, at_once, position), x_pred = rms(pred, at_once, position);
+  std::printf("from lag 0, RMS of the fluid forces: predicted %.3e, from the start step %.3e; of the positions "
+              "%.3e, %.3e; builds %lld, %lld\n",
+              f_pred, f_now, x_pred, x_now, (long long)rec_pred.flow.builds, (long long)rec_now.flow.builds);
+  EXPECT_LT(f_pred, 0.9 * f_now);
+  EXPECT_LT(x_pred, 0.8 * x_now);
+  EXPECT_LT(rec_pred.flow.builds, rec_now.flow.builds);
 }

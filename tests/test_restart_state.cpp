@@ -84,12 +84,12 @@ TEST(RestartState, TableMatchesTheLubricatedRestartFile) {
 }
 
 TEST(RestartState, TableMatchesTheCoupledRestartFileWithABuildInFlight) {
-  // the lagged-network scene of test_pfv_coupling.cpp, whose save at step 300 falls while a build is under way
+  // the lagged-network scene of test_pfv_coupling.cpp, whose save at step 280 falls while a build is under way
   const char* text =
       "[particles]\ncount = 300\nseed = 11\n[shear]\ninertial_number = 0.14\n"
       "[fluid]\nviscous_number = 0.2\ncoupling = true\nalpha = 100.0\nrebuild = \"edges\"\nrebuild_lag = 60\n"
       "[lubrication]\npairs = \"triangulation\"\nrebuild_displacement = 0.1\n"
-      "[run]\nsteps = 300\nobserve_interval = 100\nsnapshot_interval = 300\n[output]\nprogress = false\n";
+      "[run]\nsteps = 280\nobserve_interval = 100\nsnapshot_interval = 300\n[output]\nprogress = false\n";
   expect_table_matches("pfv", {}, true, text);
 }
 

@@ -8,7 +8,8 @@
 # bench/peers/yade_flow.py, -j 1 and 2, remeshing every 1000 steps (its default meshUpdateInterval) and
 # every REMESH steps (default 50, about densus's rate in this transient); YADE's background remesh
 # (FlowEngine.multithread = True) crashed here (segmentation fault, 2026-12-22), so it remeshes in its step. PACK.h5: the confined packing of `tools/sweep grid pfv_transient --out OUT` (OUT/runs/pack/pfv/run.h5). Run on an
-# idle machine: 2-thread wall times mean nothing when other jobs share the cores.
+# idle machine: 2-thread wall times mean nothing when other jobs share the cores. SET="key=value ...": more
+# settings for every densus run (e.g. SET=fluid.rebuild_predict=false).
 set -eu
 pack=${1:?usage: pfv_threads.sh PACK.h5 [REPS] [STEPS] [LAG]}
 reps=${2:-3}
@@ -30,7 +31,8 @@ densus() {  # label threads settings...: prints "label ms_per_step"
   threads=$2
   shift 2
   opts=""
-  for kv in "$@"; do opts="$opts --set $kv"; done
+  # shellcheck disable=SC2086
+  for kv in "$@" ${SET:-}; do opts="$opts --set $kv"; done
   for n in 1 "$steps"; do
     /usr/bin/time -f "%e" -o "$tmp/wall$n" "$bin" run "$scene" --set particles.file="$pack" --set prepare.enabled=false \
       --set run.steps="$n" --threads "$threads" $opts --quiet --out "$tmp/$label-$r-$n" > /dev/null 2>&1

@@ -72,7 +72,7 @@ RestartKind restart_kind(const std::string& key, Phase phase) {
   if (section == "run" || section == "output" || section == "neighbours" || section == "scene") return RestartKind::run;
   if (in(key, {"lubrication.integration", "lubrication.theta", "lubrication.tolerance", "lubrication.max_iterations",
                "lubrication.rebuild_displacement", "lubrication.rebuild_interval", "lubrication.step_factor",
-               "fluid.rebuild", "fluid.rebuild_lag", "fluid.carry_order"}))
+               "fluid.rebuild", "fluid.rebuild_lag", "fluid.rebuild_predict", "fluid.carry_order"}))
     return RestartKind::run;
   return RestartKind::physics;
 }

@@ -168,9 +168,13 @@ const std::vector<KeySpec>& scene_schema() {
        "goes on with the current one, and used from this many steps later (the build runs on a thread of its "
        "own when the run has more than one; the result is the same on any thread count); 0: built and used at "
        "once"},
+      {"fluid.rebuild_predict", TO(flow_rebuild_predict), K::boolean, "true", 0, 0, "",
+       "with fluid.rebuild_lag: a lagged network is built from the positions extrapolated to the step that adopts "
+       "it (x + lag dt v, the plates likewise), so it fits the packing it serves rather than the one of the step "
+       "it was started at; false: from that step's positions"},
       {"fluid.carry_order", TO(flow.carry_order), K::boolean, "true", 0, 0, "",
        "the pressure matrix's fill-reducing order carried from one network build to the next (a kept pore keeps "
-       "its place, METIS orders again when the fill grows by a tenth): a build's ordering costs half its "
+       "its place, METIS orders again when the fill grows by half): a build's ordering costs half its "
        "factorisation otherwise; false: METIS at every build (the same physics, other round-off)"},
       {"fluid.gradient_x", TO(flow.gradient.x), K::real, "0", -inf, inf, "Pa/m",
        "macroscopic pressure gradient along the periodic x"},
