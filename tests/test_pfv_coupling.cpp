@@ -232,35 +232,40 @@ TEST(PoreFlowCoupling, KeptNetworkRebuildsLessAndRestartsExactly) {
   EXPECT_TRUE(test::same_bits(one.fluid.pressure, resumed.fluid.pressure));
 }
 
-// fluid.rebuild_lag: a due network is built from that step's positions (on its own thread when the run has
-// two) and adopted a fixed number of steps later. The run is the same bits on 1 and 2 threads (the step of
-// adoption does not depend on when the thread finishes), differs from the unlagged run (the lag acts), and
-// a restart taken while a build is under way (its inputs are in restart.h5) continues bit for bit.
-TEST(PoreFlowCoupling, LaggedNetworkSameOnAnyThreadsAndRestartsExactly) {
-  const char* text =
+// The lagged-network scene (N = 300, lag 60) of the two tests below, with their settings.
+namespace {
+Scene lagged_scene(const char* steps, const char* extra = nullptr) {
+  Scene s = load_scene_text(
       "[particles]\ncount = 300\nseed = 11\n[shear]\ninertial_number = 0.14\n"
       "[fluid]\nviscous_number = 0.2\ncoupling = true\nalpha = 100.0\nrebuild = \"edges\"\nrebuild_lag = 60\n"
       "[lubrication]\npairs = \"triangulation\"\nrebuild_displacement = 0.1\n"
-      "[run]\nobserve_interval = 100\nsnapshot_interval = 300\n[output]\nprogress = false\n";
-  auto scene = [&](const char* steps, const char* extra = nullptr) {
-    Scene s = load_scene_text(text, "lagged.toml");
-    s.set(steps);
-    if (extra) s.set(extra);
-    return s;
-  };
+      "[run]\nobserve_interval = 100\nsnapshot_interval = 300\n[output]\nprogress = false\n",
+      "lagged.toml");
+  s.set(steps);
+  if (extra) s.set(extra);
+  return s;
+}
+}  // namespace
+
+// fluid.rebuild_lag: a due network is built (from the positions predicted for its adoption; on its own
+// thread when the run has two) and adopted a fixed number of steps later. The run is the same bits on 1 and
+// 2 threads (the step of adoption does not depend on when the thread finishes), differs from the unlagged
+// run (the lag acts), and a restart taken while a build is under way (its inputs are in restart.h5)
+// continues bit for bit.
+TEST(PoreFlowCoupling, LaggedNetworkSameOnAnyThreadsAndRestartsExactly) {
   const std::string base = scratch_dir("pfv_lag");
   RunRecord rec1, rec2;
-  const World one = test::run(scene("run.steps=600"), base + "_1", 1, "", &rec1);
-  const World two = test::run(scene("run.steps=600"), base + "_2", 2, "", &rec2);
+  const World one = test::run(lagged_scene("run.steps=600"), base + "_1", 1, "", &rec1);
+  const World two = test::run(lagged_scene("run.steps=600"), base + "_2", 2, "", &rec2);
   EXPECT_GE(rec1.flow.builds, 3);
   EXPECT_TRUE(test::same_bits(one.p.pos, two.p.pos));
   EXPECT_TRUE(test::same_bits(one.p.vel, two.p.vel));
   EXPECT_TRUE(test::same_bits(one.fluid.pressure, two.fluid.pressure));
   EXPECT_EQ(rec1.flow.builds, rec2.flow.builds);
-  const World now = test::run(scene("run.steps=600", "fluid.rebuild_lag=0"), base + "_0", 1);
+  const World now = test::run(lagged_scene("run.steps=600", "fluid.rebuild_lag=0"), base + "_0", 1);
   EXPECT_FALSE(test::same_bits(one.p.pos, now.p.pos));
 
-  test::run(scene("run.steps=280"), base + "_first", 2);  // a build started at 238 is adopted at 298
+  test::run(lagged_scene("run.steps=280"), base + "_first", 2);  // a build started at 238 is adopted at 298
   {
     auto f = h5::open_file(base + "_first/restart.h5");
     auto r = h5::group(f.id(), "/restart");
@@ -277,20 +282,11 @@ TEST(PoreFlowCoupling, LaggedNetworkSameOnAnyThreadsAndRestartsExactly) {
 }
 
 // fluid.rebuild_predict: a lagged network built from the positions extrapolated to its adoption step fits
-// the packing it serves. Against the same run with the network built and used at once (lag 0), its pore
-// pressures and fluid forces stay closer than those of the network built from the start step's positions,
+// the packing it serves. Against the same run with the network built and used at once (lag 0), its fluid
+// forces and positions stay closer than those of the network built from the start step's positions,
 // and it is due less often (its edge criterion no longer counts the lag's affine shear).
 TEST(PoreFlowCoupling, PredictedLaggedNetworkIsCloserToTheUnlaggedRun) {
-  const char* text =
-      "[particles]\ncount = 300\nseed = 11\n[shear]\ninertial_number = 0.14\n"
-      "[fluid]\nviscous_number = 0.2\ncoupling = true\nalpha = 100.0\nrebuild = \"edges\"\nrebuild_lag = 60\n"
-      "[lubrication]\npairs = \"triangulation\"\nrebuild_displacement = 0.1\n"
-      "[run]\nsteps = 600\nobserve_interval = 100\nsnapshot_interval = 600\n[output]\nprogress = false\n";
-  auto scene = [&](const char* extra) {
-    Scene s = load_scene_text(text, "predicted.toml");
-    s.set(extra);
-    return s;
-  };
+  auto scene = [](const char* extra) { return lagged_scene("run.steps=600", extra); };
   const std::string base = scratch_dir("pfv_predict");
   RunRecord rec_now, rec_pred;
   const World at_once = test::run(scene("fluid.rebuild_lag=0"), base + "_0", 1);
