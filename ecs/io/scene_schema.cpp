@@ -171,7 +171,9 @@ const std::vector<KeySpec>& scene_schema() {
       {"fluid.rebuild_predict", TO(flow_rebuild_predict), K::boolean, "true", 0, 0, "",
        "with fluid.rebuild_lag: a lagged network is built from the positions extrapolated to the step that adopts "
        "it (x + lag dt v, the plates likewise), so it fits the packing it serves rather than the one of the step "
-       "it was started at; false: from that step's positions"},
+       "it was started at (reference scene: more accurate, and due about half as often); false: from that step's "
+       "positions (without lubrication the velocities decorrelate within the lag: no fewer builds, and at "
+       "N = 1000 a run 1.08 times longer with the prediction)"},
       {"fluid.carry_order", TO(flow.carry_order), K::boolean, "true", 0, 0, "",
        "the pressure matrix's fill-reducing order carried from one network build to the next (a kept pore keeps "
        "its place, METIS orders again when the fill grows by half): a build's ordering costs half its "
