@@ -1,5 +1,6 @@
 #include "ecs/pore_flow_build.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -95,6 +96,8 @@ void use_build(const Settings& set, Net v, RunRecord& rec) {
   rf.seconds_network += r.seconds_network;
   rf.seconds_factorisation += r.seconds_factorisation;
   ++rf.builds;
+  rf.orders_carried += r.order_carried;
+  rf.orders_refused += r.order_refreshed;
   // The factorisation (flow/pressure_solver.hpp). None succeeded: no pressure can be trusted. Accepted only
   // by the fallbacks (LDLt, then a diagonal shift): the matrix was singular or nearly so (a part of the
   // network without an imposed pressure, throats closed to zero); counted and said, and the pore_flow
@@ -223,6 +226,10 @@ void adopt_pore_flow(const Settings& set, Net v, RunRecord& rec) {
   next.pos.clear();
   next.step = -1;
   use_build(set, v, rec);
+  const double stale = f.flow->edge_change(v.get<P::pos>()) / set.radius_mean;
+  ++rec.flow.adoptions;
+  rec.flow.adoption_edge_change_sum += stale;
+  rec.flow.adoption_edge_change_max = std::max(rec.flow.adoption_edge_change_max, stale);
 }
 
 // A restart keeps the network's build inputs (and those of a lagged build under way), not the network:

@@ -21,6 +21,14 @@ struct RunRecord {
     double seconds_triangulation = 0, seconds_network = 0, seconds_factorisation = 0, seconds_solve = 0,
            seconds_forces = 0;
     double seconds_wait = 0;  // the step waiting for a lagged build still running at its adoption step
+    // The elimination order carried from the last network (flow/order_carry.hpp): builds that used it, and
+    // builds whose carried order was refused for its fill (METIS ordered instead).
+    int64_t orders_carried = 0, orders_refused = 0;
+    // Lagged builds: how stale each network was when adopted, its edge change (PoreFlow::edge_change) from
+    // the build positions to the adoption step's, in mean radii (the criterion fires at 2
+    // lubrication.rebuild_displacement): the sum and the largest, over `adoptions`.
+    int64_t adoptions = 0;
+    double adoption_edge_change_sum = 0, adoption_edge_change_max = 0;
   } flow;
 };
 

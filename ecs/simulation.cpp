@@ -416,6 +416,12 @@ SteadyVerdict Simulation::write_summary(const std::string& status, const std::st
   in.flow_builds = record_.flow.builds;
   in.flow_builds_from_strain = record_.flow.builds_from_strain;
   in.flow_fallbacks = record_.flow.fallback_factorisations;
+  in.flow_orders_carried = record_.flow.orders_carried;
+  in.flow_orders_refused = record_.flow.orders_refused;
+  in.flow_adoptions = record_.flow.adoptions;
+  in.flow_adoption_edge_change_mean =
+      record_.flow.adoptions > 0 ? record_.flow.adoption_edge_change_sum / double(record_.flow.adoptions) : 0;
+  in.flow_adoption_edge_change_max = record_.flow.adoption_edge_change_max;
   in.flow_worst_shift = record_.flow.worst_relative_shift;
   in.flow_first_fallback_step = record_.flow.first_fallback_step;
   in.health = &w_.health;

@@ -310,4 +310,12 @@ TEST(PoreFlowCoupling, PredictedLaggedNetworkIsCloserToTheUnlaggedRun) {
   EXPECT_LT(f_pred, 0.9 * f_now);
   EXPECT_LT(x_pred, 0.8 * x_now);
   EXPECT_LT(rec_pred.flow.builds, rec_now.flow.builds);
+  // How stale each network was when adopted (summary.json flow_adoption_edge_change_mean, mean radii).
+  ASSERT_GT(rec_pred.flow.adoptions, 0);
+  ASSERT_GT(rec_now.flow.adoptions, 0);
+  const double stale_pred = rec_pred.flow.adoption_edge_change_sum / double(rec_pred.flow.adoptions);
+  const double stale_now = rec_now.flow.adoption_edge_change_sum / double(rec_now.flow.adoptions);
+  std::printf("edge change at adoption, mean radii: predicted %.4f, from the start step %.4f\n", stale_pred, stale_now);
+  EXPECT_LT(stale_pred, 0.5 * stale_now);
+  EXPECT_GE(rec_pred.flow.adoption_edge_change_max, stale_pred);
 }

@@ -253,6 +253,13 @@ SteadyVerdict write_summary_json(const std::string& path, const SummaryInput& in
     j["flow_fallback_factorisations"] = in.flow_fallbacks;
     j["flow_worst_relative_shift"] = in.flow_worst_shift;
     j["flow_first_fallback_step"] = in.flow_first_fallback_step;
+    j["flow_orders_carried"] = in.flow_orders_carried;
+    j["flow_orders_refused"] = in.flow_orders_refused;
+    if (in.flow_adoptions > 0) {  // lagged builds: how stale a network was when adopted (mean radii)
+      j["flow_adoptions"] = in.flow_adoptions;
+      j["flow_adoption_edge_change_mean"] = in.flow_adoption_edge_change_mean;
+      j["flow_adoption_edge_change_max"] = in.flow_adoption_edge_change_max;
+    }
   }
   // The end-of-run breakdown (LAMMPS-style): seconds, calls, us per call and share of the shear wall
   // time per system; rebuilds per 1000 shear steps; pairs per particle.

@@ -36,6 +36,8 @@ struct SummaryInput {
   bool threads_measured = false;            // no thread count given: the run measured which is fastest
   int64_t neighbour_builds = 0, triangulation_builds = 0, prepare_steps = 0, flow_builds = 0;
   double flow_builds_from_strain = 0;
+  int64_t flow_orders_carried = 0, flow_orders_refused = 0, flow_adoptions = 0;
+  double flow_adoption_edge_change_mean = 0, flow_adoption_edge_change_max = 0;
   int64_t flow_fallbacks = 0, flow_first_fallback_step = -1;  // factorisations accepted by a fallback (LDLt, shift)
   double flow_worst_shift = 0;
   std::size_t pairs = 0;              // pairs in the table at the end (pairs per particle)
