@@ -133,7 +133,7 @@ void use_build(const Settings& set, Net v, RunRecord& rec) {
 }
 
 // The lagged build on its own thread when the run has another one (PoreFlow::start_rebuild then runs the
-// step's loops on the calling thread alone until the adoption, so the two do not share a core).
+// step's loops on the calling thread alone until the build is done, so the two do not share a core).
 void start(const Settings& set, Net v) {
   const auto next = v.get<key::fluid::next_network>();
   const IdInputs in = id_inputs(v, next.pos);
@@ -205,8 +205,13 @@ void start_pore_flow(const Settings& set, Net v) {
   next.pos = pos;
   for (int b = 0; b < 2; ++b) next.y[b] = plates[b].y;
   if (ahead > 0) {
-    for (std::size_t k = 0; k < pos.size(); ++k) next.pos[k] += ahead * vel[k];
     for (int b = 0; b < 2; ++b) next.y[b] += ahead * plates[b].vel.y;
+    // A sphere's centre stays between the predicted plates (the triangulation's plates are spheres around
+    // them): only a velocity far beyond the shear's could carry it out, and the guards stop such a run.
+    for (std::size_t k = 0; k < pos.size(); ++k) {
+      next.pos[k] += ahead * vel[k];
+      next.pos[k].y = std::clamp(next.pos[k].y, next.y[0], next.y[1]);
+    }
   }
   next.step = clock.step + set.flow_rebuild_lag;
   start(set, v);
