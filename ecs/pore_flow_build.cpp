@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <sstream>
 #include <string>
 
 #include "ecs/neighbour_rebuild.hpp"
@@ -217,6 +218,35 @@ void start_pore_flow(const Settings& set, Net v) {
   start(set, v);
 }
 
+// A lagged network adopted with its edges already changed past the rebuild criterion is staler than the
+// criterion allows (the next build starts at once, but this one serves the next L steps): said once in the log
+// and listed in summary.json run_warnings (ecs/components/run_warnings.hpp), with what to change. Without
+// lubrication the velocities decorrelate within a lag of 50 (contacts + flow at N = 1000: 0.30 mean radii
+// against 0.2).
+void warn_stale(const Settings& set, Net v, double stale) {
+  const double level = 2 * set.tri_rebuild_displacement;
+  if (!(stale > level)) return;
+  RunHealth& h = v.get<key::health>();
+  for (const RunWarning& x : h.warnings)
+    if (x.kind == "stale_network") return;  // said once
+  const auto clock = v.get<key::clock>();
+  RunWarning x;
+  x.kind = "stale_network";
+  x.phase = "shear";  // lagged builds run in the shear phase only
+  x.step = clock.step;
+  x.value = stale;
+  x.level = level;
+  std::ostringstream m;
+  m.precision(3);
+  m << "shear step " << clock.step << ": the lagged pore network adopted now has pore edges changed by " << stale
+    << " mean radii since its build, above the rebuild criterion's " << level
+    << " (2 lubrication.rebuild_displacement): it is staler than the criterion allows for the next "
+    << set.flow_rebuild_lag << " steps; lower fluid.rebuild_lag"
+    << (set.flow_rebuild_predict ? "" : " or set fluid.rebuild_predict = true");
+  x.message = m.str();
+  h.warnings.push_back(std::move(x));
+}
+
 // The lagged build replaces the current network (waiting for it if its thread has not finished).
 void adopt_pore_flow(const Settings& set, Net v, RunRecord& rec) {
   const auto f = v.get<key::fluid::network>();
@@ -235,6 +265,7 @@ void adopt_pore_flow(const Settings& set, Net v, RunRecord& rec) {
   ++rec.flow.adoptions;
   rec.flow.adoption_edge_change_sum += stale;
   rec.flow.adoption_edge_change_max = std::max(rec.flow.adoption_edge_change_max, stale);
+  warn_stale(set, v, stale);
 }
 
 // A restart keeps the network's build inputs (and those of a lagged build under way), not the network:

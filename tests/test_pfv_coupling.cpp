@@ -318,4 +318,22 @@ TEST(PoreFlowCoupling, PredictedLaggedNetworkIsCloserToTheUnlaggedRun) {
   std::printf("edge change at adoption, mean radii: predicted %.4f, from the start step %.4f\n", stale_pred, stale_now);
   EXPECT_LT(stale_pred, 0.5 * stale_now);
   EXPECT_GE(rec_pred.flow.adoption_edge_change_max, stale_pred);
+  // A network adopted past the criterion (2 x 0.1 mean radii) is a run warning, said once (here one built
+  // from its start step's positions and adopted 250 steps later; predicted, its largest is 0.16).
+  auto stale_warnings = [](const World& w) {
+    std::vector<RunWarning> out;
+    for (const RunWarning& x : w.health.warnings)
+      if (x.kind == "stale_network") out.push_back(x);
+    return out;
+  };
+  EXPECT_TRUE(stale_warnings(pred).empty()) << "largest " << rec_pred.flow.adoption_edge_change_max;
+  RunRecord rec_old;
+  Scene late = lagged_scene("run.steps=600", "fluid.rebuild_lag=250");
+  late.set("fluid.rebuild_predict=false");
+  const World old = test::run(late, base + "_old", 1, "", &rec_old);
+  const std::vector<RunWarning> w = stale_warnings(old);
+  ASSERT_EQ(w.size(), 1u) << "largest " << rec_old.flow.adoption_edge_change_max;
+  EXPECT_GT(w[0].value, w[0].level);
+  EXPECT_DOUBLE_EQ(w[0].level, 0.2);
+  EXPECT_GT(w[0].step, 250);
 }
