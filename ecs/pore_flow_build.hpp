@@ -15,12 +15,12 @@ namespace densus {
 bool kept_network(const Settings& set, Phase phase);
 
 // What the network's builds read (the particles in id order, their velocities for a lagged build's
-// prediction, the plates, the pair list's Verlet test) and
-// write (the network, a lagged build under way, what was done, the per-pore and per-particle arrays a build
-// resets to its size, the run's warning that a lagged network was adopted staler than its criterion allows).
+// prediction, the plates, the pair list's Verlet test) and write (the network, a lagged build under way, what
+// was done, the per-pore and per-particle arrays a build resets to its size, the run's warning that a lagged
+// network was adopted staler than its criterion allows).
 using PoreNetworkView =
-    View<Reads<key::particles::pos, key::particles::vel, key::particles::radius, key::particles::mass, key::particles::body,
-               key::particles::id, key::box, key::plates, key::clock, key::neighbour_reference>,
+    View<Reads<key::particles::pos, key::particles::vel, key::particles::radius, key::particles::mass,
+               key::particles::body, key::particles::id, key::box, key::plates, key::clock, key::neighbour_reference>,
          Writes<key::fluid::network, key::fluid::next_network, key::fluid::mesh_action, key::fluid::pressure,
                 key::fluid::volume, key::particles::f_fluid, key::health>>;
 // The pore_network system's step: a restart's network restored, then what is due done (built, started or

@@ -66,8 +66,8 @@ struct Settings {
   // fluid.rebuild = "edges": the kept network is rebuilt when a pore edge stretched (neighbour_rebuild.cpp),
   // the pair list alone on its skin; "displacement": both together on the Verlet bound.
   bool flow_rebuild_edges = false;
-  // fluid.rebuild_lag: a due network is built from the positions of that step and adopted this many steps
-  // later (0: at once); the build runs on its own thread meanwhile when the run has more than one.
+  // fluid.rebuild_lag: a due network is built at once and adopted this many steps later (0: at once); the build
+  // runs on its own thread meanwhile when the run has more than one.
   int64_t flow_rebuild_lag = 0;
   // fluid.rebuild_predict: a lagged build is made from the positions extrapolated to its adoption step.
   bool flow_rebuild_predict = true;

@@ -164,8 +164,9 @@ const std::vector<KeySpec>& scene_schema() {
        "min(skin/2, lubrication.rebuild_displacement)) or \"edges\" (a pore edge changed by 2 "
        "lubrication.rebuild_displacement since the build; the pair list is rebuilt alone meanwhile)"},
       {"fluid.rebuild_lag", TO(flow_rebuild_lag), K::integer, "0", 0, 1e6, "steps",
-       "with fluid.rebuild = \"edges\": a network that is due is built from that step's positions while the run "
-       "goes on with the current one, and used from this many steps later (the build runs on a thread of its "
+       "with fluid.rebuild = \"edges\": a network that is due is built (from the positions predicted for its "
+       "adoption, fluid.rebuild_predict) while the run goes on with the current one, and used from this many steps "
+       "later (the build runs on a thread of its "
        "own when the run has more than one; the result is the same on any thread count); 0: built and used at "
        "once"},
       {"fluid.rebuild_predict", TO(flow_rebuild_predict), K::boolean, "true", 0, 0, "",
