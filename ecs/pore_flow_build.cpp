@@ -227,8 +227,7 @@ void warn_stale(const Settings& set, Net v, double stale) {
   const double level = 2 * set.tri_rebuild_displacement;
   if (!(stale > level)) return;
   RunHealth& h = v.get<key::health>();
-  for (const RunWarning& x : h.warnings)
-    if (x.kind == "stale_network") return;  // said once
+  if (h.recorded("stale_network")) return;  // said once
   const auto clock = v.get<key::clock>();
   RunWarning x;
   x.kind = "stale_network";

@@ -126,8 +126,7 @@ void build(PoreFlow::Build& b) {
   b.report.solver = b.solver.factorize(std::size_t(nu), row, col, val, b.given, max_nonzeros);
   b.report.order_carried = !b.given.empty() && b.report.solver.ordering == CHOLMOD_GIVEN_ORDER;
   if (b.report.solver.over_fill) {
-    b.report.solver = b.solver.factorize(std::size_t(nu), row, col, val);
-    b.report.order_carried = false;
+    b.report.solver = b.solver.factorize(std::size_t(nu), row, col, val);  // not carried: METIS's order
     b.report.order_refreshed = true;
   }
   if (!b.report.order_carried) b.given.clear();

@@ -17,19 +17,27 @@
 using namespace densus;
 
 namespace {
+// Lower-triangle entries of a symmetric matrix, as PressureSolver::factorize takes them.
+struct Entries {
+  std::vector<int32_t> row, col;
+  std::vector<double> val;
+};
+
 // A graph Laplacian plus a diagonal (positive definite), as lower-triangle entries, with a key per node.
 struct Graph {
   std::vector<PoreKey> key;
   std::set<std::pair<int32_t, int32_t>> edges;  // (a, b), a > b
   std::size_t size() const { return key.size(); }
-  void entries(std::vector<int32_t>& row, std::vector<int32_t>& col, std::vector<double>& val) const {
-    row.clear(), col.clear(), val.clear();
+  Entries entries() const {
+    Entries e;
+    auto& [row, col, val] = e;
     std::vector<double> diag(size(), 0.1);
     for (const auto& [a, b] : edges) {
       row.push_back(a), col.push_back(b), val.push_back(-1);
       diag[std::size_t(a)] += 1, diag[std::size_t(b)] += 1;
     }
     for (std::size_t u = 0; u < size(); ++u) row.push_back(int32_t(u)), col.push_back(int32_t(u)), val.push_back(diag[u]);
+    return e;
   }
 };
 
@@ -53,9 +61,7 @@ Graph grid(int m) {
 }
 
 PoreOrder order_of(const Graph& g, const PressureSolver& s) {
-  std::vector<int32_t> row, col;
-  std::vector<double> val;
-  g.entries(row, col, val);
+  const auto [row, col, val] = g.entries();
   PoreOrder o;
   o.key = g.key;
   o.order = s.order();
@@ -73,9 +79,7 @@ std::vector<double> solve(const PressureSolver& s, std::size_t n) {
 
 TEST(OrderCarry, SameGraphKeepsMetisOrderAndFill) {
   const Graph g = grid(12);
-  std::vector<int32_t> row, col;
-  std::vector<double> val;
-  g.entries(row, col, val);
+  const auto [row, col, val] = g.entries();
   PressureSolver metis;
   const SolverReport r = metis.factorize(g.size(), row, col, val);
   ASSERT_TRUE(r.ok);
@@ -96,9 +100,7 @@ TEST(OrderCarry, SameGraphKeepsMetisOrderAndFill) {
 TEST(OrderCarry, ChangedGraphGetsAGoodOrder) {
   const int m = 14;
   const Graph g = grid(m);
-  std::vector<int32_t> row, col;
-  std::vector<double> val;
-  g.entries(row, col, val);
+  const auto [row, col, val] = g.entries();
   PressureSolver first;
   ASSERT_TRUE(first.factorize(g.size(), row, col, val).ok);
   const PoreOrder o = order_of(g, first);
@@ -119,16 +121,16 @@ TEST(OrderCarry, ChangedGraphGetsAGoodOrder) {
       if (other >= 0 && next_id[std::size_t(other)] >= 0) h.edges.insert({v, next_id[std::size_t(other)]});
     }
   }
-  h.entries(row, col, val);
+  const Entries he = h.entries();
   PressureSolver metis, carried;
-  const SolverReport rm = metis.factorize(h.size(), row, col, val);
-  const std::vector<int32_t> order = carried_order(o, h.key, row, col);
+  const SolverReport rm = metis.factorize(h.size(), he.row, he.col, he.val);
+  const std::vector<int32_t> order = carried_order(o, h.key, he.row, he.col);
   std::vector<int32_t> sorted = order;
   std::sort(sorted.begin(), sorted.end());
   std::vector<int32_t> all(h.size());
   std::iota(all.begin(), all.end(), 0);
   ASSERT_EQ(sorted, all);
-  const SolverReport rc = carried.factorize(h.size(), row, col, val, order);
+  const SolverReport rc = carried.factorize(h.size(), he.row, he.col, he.val, order);
   ASSERT_TRUE(rm.ok && rc.ok);
   EXPECT_EQ(rc.ordering, CHOLMOD_GIVEN_ORDER);
   EXPECT_LT(rc.factor_nonzeros, 1.25 * rm.factor_nonzeros) << rc.factor_nonzeros << " against " << rm.factor_nonzeros;
@@ -142,9 +144,7 @@ TEST(OrderCarry, ChangedGraphGetsAGoodOrder) {
 // dense symbolic elimination of a small graph in a shuffled order.
 TEST(OrderCarry, EliminationTreeIsTheFactorsTree) {
   const Graph g = grid(5);
-  std::vector<int32_t> row, col;
-  std::vector<double> val;
-  g.entries(row, col, val);
+  const auto [row, col, val] = g.entries();
   const std::size_t n = g.size();
   std::vector<int32_t> order(n);
   std::iota(order.begin(), order.end(), 0);
@@ -171,14 +171,12 @@ TEST(OrderCarry, EliminationTreeIsTheFactorsTree) {
 // (the build then orders with METIS): the natural order of a grid fills far more than METIS's.
 TEST(OrderCarry, OverFilledGivenOrderIsRefusedBeforeFactorising) {
   const Graph g = grid(12);
-  std::vector<int32_t> row, col;
-  std::vector<double> val;
-  g.entries(row, col, val);
+  const auto [row, col, val] = g.entries();
   PressureSolver metis;
   const SolverReport rm = metis.factorize(g.size(), row, col, val);
   ASSERT_TRUE(rm.ok);
   std::vector<int32_t> natural(g.size());
-  for (std::size_t k = 0; k < natural.size(); ++k) natural[k] = int32_t(k);
+  std::iota(natural.begin(), natural.end(), 0);
   PressureSolver unlimited;
   const SolverReport ru = unlimited.factorize(g.size(), row, col, val, natural);
   ASSERT_TRUE(ru.ok);

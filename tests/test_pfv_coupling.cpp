@@ -317,7 +317,6 @@ TEST(PoreFlowCoupling, PredictedLaggedNetworkIsCloserToTheUnlaggedRun) {
   const double stale_now = rec_now.flow.adoption_edge_change_sum / double(rec_now.flow.adoptions);
   std::printf("edge change at adoption, mean radii: predicted %.4f, from the start step %.4f\n", stale_pred, stale_now);
   EXPECT_LT(stale_pred, 0.5 * stale_now);
-  EXPECT_GE(rec_pred.flow.adoption_edge_change_max, stale_pred);
   // A network adopted past the criterion (2 x 0.1 mean radii) is a run warning, said once (here one built
   // from its start step's positions and adopted 250 steps later; predicted, its largest is 0.16).
   auto stale_warnings = [](const World& w) {

@@ -25,6 +25,12 @@ struct RunHealth {
   std::vector<RunWarning> warnings;  // the first crossing of each kind
   std::size_t said = 0;              // warnings already written to the log
   RunWarning overlap_max;            // largest delta/a seen on a guard step (kind "overlap"; step -1: none)
+  // A warning of this kind was recorded already (each kind is recorded once).
+  bool recorded(const std::string& kind) const {
+    for (const RunWarning& w : warnings)
+      if (w.kind == kind) return true;
+    return false;
+  }
 };
 
 }  // namespace densus

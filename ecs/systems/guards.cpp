@@ -89,8 +89,7 @@ void watch_overlap(GuardsView v, const Settings& s, const GuardReport& r, bool t
   };
   if (h.overlap_max.step < 0 || r.value.x > h.overlap_max.value) h.overlap_max = record(s.warn_overlap);
   if (tripping || !(r.value.x > s.warn_overlap)) return;
-  for (const RunWarning& x : h.warnings)
-    if (x.kind == "overlap") return;  // said once
+  if (h.recorded("overlap")) return;  // said once
   GuardReport g = r;
   g.bound = s.warn_overlap;
   RunWarning x = record(s.warn_overlap);
